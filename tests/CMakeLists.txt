@@ -1,0 +1,20 @@
+# One test executable per folder (tests/<module>/*.cpp), so a module's tests build on their own.
+include(GoogleTest)
+set(STRATA_SOURCE_DIR ${PROJECT_SOURCE_DIR})
+set(STRATA_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Optional real sequences; tests skip when absent")
+file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${test_dirs})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(mod ${dir} NAME)
+    file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
+    if(srcs)
+      add_executable(test_${mod} ${srcs})
+      target_link_libraries(test_${mod} PRIVATE strata GTest::gtest_main nlohmann_json::nlohmann_json)
+      target_compile_definitions(test_${mod} PRIVATE
+        STRATA_SOURCE_DIR="${STRATA_SOURCE_DIR}" STRATA_DATA_DIR="${STRATA_DATA_DIR}"
+        STRATA_BINARY_DIR="${CMAKE_BINARY_DIR}")
+      add_dependencies(test_${mod} strata_cli)
+      gtest_discover_tests(test_${mod} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${mod})
+    endif()
+  endif()
+endforeach()
