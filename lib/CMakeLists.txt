@@ -39,8 +39,8 @@ strata_module(strata_io io)
 strata_link(strata_io PUBLIC strata_mesh)
 strata_module(strata_gltf gltf)
 # Link order matters: libdraco carries its own tinygltf copy; we pin TinyGLTF first (see docs).
-strata_link(strata_gltf PUBLIC strata_mesh strata_codec PRIVATE TinyGLTF::TinyGLTF draco::draco
-  Eigen3::Eigen nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer)
+strata_link(strata_gltf PUBLIC strata_mesh strata_codec nlohmann_json::nlohmann_json PRIVATE TinyGLTF::TinyGLTF
+  draco::draco Eigen3::Eigen meshoptimizer::meshoptimizer)
 
 add_library(strata INTERFACE)
 target_link_libraries(strata INTERFACE strata_gltf strata_io strata_codec strata_layers strata_metrics strata_synth)

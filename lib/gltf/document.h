@@ -1,0 +1,61 @@
+// The glTF document model: the whole JSON kept verbatim plus the resolved bytes of every buffer.
+//
+// Nothing is converted into a typed model, so everything strata does not understand (materials,
+// skins, extras, unknown extensions, empty objects, 64-bit integers) survives a read/write round
+// trip exactly. Modules that need geometry read it through accessor.h and sequence.h.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace strata::gltf {
+
+struct Document {
+  nlohmann::json json;
+  // buffers[i] holds the bytes of json["buffers"][i] (GLB BIN chunk, data: URI or external file).
+  // A buffer without a source (e.g. a meshopt fallback) is zero-filled to its byteLength.
+  std::vector<std::vector<uint8_t>> buffers;
+  // Name of the input, used in every error message (usually the file path).
+  std::string name;
+  // Directory that relative URIs (external images) are resolved against; empty = current dir.
+  std::string base_dir;
+};
+
+// Reads a .glb or .gltf file (detected by the GLB magic, not by the file extension).
+// Compressed geometry is decoded on read, so the returned document is plain glTF:
+// KHR_draco_mesh_compression primitives get ordinary accessors (Draco point order kept) and
+// EXT_meshopt_compression bufferViews are decompressed into their fallback buffers; both extensions
+// are then removed from the document. Throws Error naming the file on any malformed input.
+Document read_document(const std::string& path);
+
+// Same from memory. base_dir resolves external .bin and image URIs; name is used in messages.
+Document parse_document(const uint8_t* data, size_t size, const std::string& base_dir, const std::string& name);
+
+struct WriteOptions {
+  // .gltf output only: embed the buffer as a base64 data: URI instead of writing a .bin beside it.
+  bool embed_buffers = false;
+  // JSON paths (with "*" for any array index or object key) whose integer values are bufferView
+  // indices, in addition to default_buffer_view_paths(). Extensions that reference bufferViews
+  // register them here so the repack keeps and renumbers their bufferViews.
+  std::vector<std::string> buffer_view_paths;
+};
+
+// The built-in bufferView reference paths: accessors (and their sparse parts), images, and
+// KHR_draco_mesh_compression / STRATA_morph_compression on primitives.
+const std::vector<std::string>& default_buffer_view_paths();
+
+// Writes .glb or .gltf (by the extension of path; .gltf gets "<stem>.bin" beside it unless
+// embedded). Before writing, the buffers are repacked: only referenced bufferViews are kept, their
+// bytes copied into one buffer (4-byte aligned, or to byteStride's alignment), and renumbered.
+// External images are embedded into the GLB, or copied beside a .gltf written elsewhere.
+// Writes to a temporary file in the same directory and renames it when complete.
+void write_document(const Document& document, const std::string& path, const WriteOptions& options = {});
+
+// The repack step of write_document on its own: returns the document with one buffer holding only
+// the referenced bufferViews (also useful to measure sizes).
+Document repack(const Document& document, const WriteOptions& options = {});
+
+}  // namespace strata::gltf
