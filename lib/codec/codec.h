@@ -1,0 +1,64 @@
+// The layered predictive codec: a mesh sequence and its layer decomposition in, a Stream out,
+// and back. Both directions run the one traversal in traversal.h.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "codec/stream.h"
+#include "common/mesh_sequence.h"
+#include "layers/layers.h"
+
+namespace strata {
+
+struct EncodeOptions {
+  double step = 0;   // absolute quantization step; 0: use `bits`
+  int bits = 12;     // step = frame-0 bounding-box diagonal / 2^bits
+  uint32_t group_size = 1;         // 1: LOPC, 2: LBPC, 2^k: hierarchical B-frames
+  uint32_t keyframe_interval = 0;  // 0: none; else an intra frame and fresh models every N frames
+  PredictorMode predictor = PredictorMode::adaptive;
+  int threads = 1;                 // segments are encoded in parallel (same bytes for any count)
+};
+
+// Encodes all frames of `sequence` with decomposition `layers` (made from its connectivity).
+// Throws Error on inconsistent input.
+Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const EncodeOptions& options);
+
+// One layer chunk as bytes the caller keeps alive.
+struct ChunkView {
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+};
+
+// Decodes frames one at a time in display order with O(V * group_size) working memory.
+// Only layers 1..max_layer are decoded (their chunks are the only ones read); the positions of
+// finer vertices are left 0. Throws Error on a corrupt, truncated or inconsistent stream.
+class SequenceDecoder {
+ public:
+  // `layers` must be the decomposition of the connectivity with header.layer_count layers; the
+  // chunks (at least max_layer of them) and layers must outlive the decoder.
+  SequenceDecoder(const StreamHeader& header, const std::vector<ChunkView>& chunks, const Layers& layers,
+                  uint32_t max_layer);
+  ~SequenceDecoder();
+  SequenceDecoder(const SequenceDecoder&) = delete;
+  SequenceDecoder& operator=(const SequenceDecoder&) = delete;
+
+  // Writes the next frame (V*3 floats) and its index; returns false when all frames are out.
+  bool next(float* positions, uint32_t* frame_index);
+
+  // Same, as grid integers (V*3).
+  bool next_grid(int32_t* grid, uint32_t* frame_index);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+// Convenience: all frames (F*V*3 floats, frame-major) of layers 1..max_layer.
+std::vector<float> decode_sequence(const Stream& stream, const Layers& layers, uint32_t max_layer);
+
+// Checks that a decomposition matches what a stream header says. Throws Error otherwise.
+void check_layers_match(const StreamHeader& header, const Layers& layers);
+
+}  // namespace strata

@@ -1,0 +1,193 @@
+// The decoder: the shared traversal with an Io that reads residuals, emitting frames in display
+// order while keeping only the frames that later frames still reference.
+#include <algorithm>
+#include <string>
+
+#include "codec/codec.h"
+#include "codec/quantizer.h"
+#include "codec/traversal.h"
+#include "common/error.h"
+#include "entropy/range_coder.h"
+#include "entropy/residual_coder.h"
+
+namespace strata {
+
+namespace {
+
+struct LayerDecoder {
+  RangeDecoder rc{nullptr, 0};
+  ResidualCoder residuals{kContextsPerLayer};
+  BitModel choice;
+};
+
+struct DecoderIo {
+  std::vector<LayerDecoder>& layers;
+
+  int32_t code(uint32_t layer, int ctx, int32_t prediction, int32_t& value) {
+    LayerDecoder& d = layers[layer];
+    const int32_t r = d.residuals.decode(d.rc, ctx);
+    int64_t v = int64_t(prediction) + r;
+    if (v > kGridLimit || v < -int64_t(kGridLimit)) {  // only a corrupt stream gets here
+      d.rc.mark_corrupt();
+      v = 0;
+    }
+    value = int32_t(v);
+    return r;
+  }
+  template <class Cost>
+  int choose(uint32_t layer, Cost) {
+    LayerDecoder& d = layers[layer];
+    return d.rc.decode_bit(d.choice) ? kPredictPatch : kPredictLinear;
+  }
+};
+
+}  // namespace
+
+struct SequenceDecoder::State {
+  StreamHeader header;
+  const Layers* layers = nullptr;
+  uint32_t max_layer = 1;
+  std::vector<std::vector<SegmentView>> segments;  // [layer][segment]
+  std::vector<CodedFrame> order;
+  std::vector<uint32_t> last_use;    // per frame: 1 + index in `order` of the last frame reading it
+  std::vector<int32_t> slot_of;      // per frame: slot holding it, or -1
+  std::vector<uint8_t> emitted;      // per frame
+  std::vector<std::vector<int32_t>> slots;
+  std::vector<int32_t> free_slots;
+  std::vector<uint32_t> live;        // frames held in slots
+  std::vector<LayerDecoder> decoders;
+  std::vector<uint32_t> magnitude;
+  size_t next_coded = 0;
+  uint32_t next_display = 0;
+  int32_t open_segment = -1;
+
+  void open(uint32_t seg) {
+    decoders.clear();
+    decoders.resize(max_layer);
+    for (uint32_t l = 0; l < max_layer; ++l) decoders[l].rc = RangeDecoder(segments[l][seg].data, segments[l][seg].size);
+    open_segment = int32_t(seg);
+  }
+
+  int32_t take_slot() {
+    if (!free_slots.empty()) {
+      int32_t s = free_slots.back();
+      free_slots.pop_back();
+      return s;
+    }
+    slots.emplace_back(size_t(header.vertex_count) * 3, 0);
+    return int32_t(slots.size() - 1);
+  }
+
+  void decode_one() {
+    const CodedFrame& cf = order[next_coded];
+    if (int32_t(cf.segment) != open_segment) open(cf.segment);
+    const int32_t slot = take_slot();
+    slot_of[cf.frame] = slot;
+    live.push_back(cf.frame);
+    FrameRefs f{slots[size_t(slot)].data(), cf.past >= 0 ? slots[size_t(slot_of[size_t(cf.past)])].data() : nullptr,
+                cf.future >= 0 ? slots[size_t(slot_of[size_t(cf.future)])].data() : nullptr};
+    DecoderIo io{decoders};
+    code_frame(*layers, header.predictor, cf, f, max_layer, magnitude.data(), io);
+    for (uint32_t l = 0; l < max_layer; ++l)
+      if (decoders[l].rc.overrun())
+        throw Error("stream corrupt or truncated: layer " + std::to_string(l + 1) + " chunk ends early or holds invalid data (frame " +
+                    std::to_string(cf.frame) + ")");
+    ++next_coded;
+  }
+
+  void release() {
+    for (size_t i = 0; i < live.size();) {
+      const uint32_t fr = live[i];
+      if (emitted[fr] && last_use[fr] <= next_coded) {
+        free_slots.push_back(slot_of[fr]);
+        slot_of[fr] = -1;
+        live[i] = live.back();
+        live.pop_back();
+      } else {
+        ++i;
+      }
+    }
+  }
+};
+
+SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<ChunkView>& chunks, const Layers& layers,
+                                 uint32_t max_layer)
+    : state_(new State) {
+  State& s = *state_;
+  check_header(header);
+  check_layers_match(header, layers);
+  require(max_layer >= 1 && max_layer <= header.layer_count,
+          "max layer " + std::to_string(max_layer) + " is outside 1.." + std::to_string(header.layer_count));
+  require(chunks.size() >= max_layer, "fewer layer chunks than layers to decode");
+  s.header = header;
+  s.layers = &layers;
+  s.max_layer = max_layer;
+
+  // Bound the work by the data: every coded vertex costs at least 3 binary decisions of at
+  // least 0.005 bits each, so a valid stream has V_decoded * F <= 505 * bytes (spec: 1024 *
+  // (bytes + 16)). Anything beyond that is a corrupt header, refused before allocating.
+  uint64_t bytes = 0, vertices = 0;
+  for (uint32_t l = 0; l < max_layer; ++l) {
+    bytes += chunks[l].size;
+    vertices += header.layer_vertex_counts[l];
+  }
+  require(vertices * header.frame_count <= 1024 * (bytes + 16),
+          "stream header claims " + std::to_string(header.frame_count) + " frames, more than its " + std::to_string(bytes) +
+              " bytes can hold");
+
+  const uint32_t segments = segment_count(header.frame_count, header.keyframe_interval);
+  for (uint32_t l = 0; l < max_layer; ++l) s.segments.push_back(split_chunk(chunks[l].data, chunks[l].size, segments));
+  s.order = coding_order(header.frame_count, header.group_size, header.keyframe_interval);
+  s.last_use.assign(header.frame_count, 0);
+  for (size_t i = 0; i < s.order.size(); ++i) {
+    const CodedFrame& cf = s.order[i];
+    s.last_use[cf.frame] = std::max<uint32_t>(s.last_use[cf.frame], uint32_t(i + 1));
+    if (cf.past >= 0) s.last_use[size_t(cf.past)] = uint32_t(i + 1);
+    if (cf.future >= 0) s.last_use[size_t(cf.future)] = uint32_t(i + 1);
+  }
+  s.slot_of.assign(header.frame_count, -1);
+  s.emitted.assign(header.frame_count, 0);
+  s.magnitude.assign(header.vertex_count, 0);
+}
+
+SequenceDecoder::~SequenceDecoder() = default;
+
+bool SequenceDecoder::next_grid(int32_t* grid, uint32_t* frame_index) {
+  State& s = *state_;
+  if (s.next_display >= s.header.frame_count) return false;
+  const uint32_t d = s.next_display;
+  while (s.slot_of[d] < 0) s.decode_one();
+  const std::vector<int32_t>& src = s.slots[size_t(s.slot_of[d])];
+  std::copy(src.begin(), src.end(), grid);
+  if (frame_index) *frame_index = d;
+  s.emitted[d] = 1;
+  ++s.next_display;
+  s.release();
+  return true;
+}
+
+bool SequenceDecoder::next(float* positions, uint32_t* frame_index) {
+  State& s = *state_;
+  if (s.next_display >= s.header.frame_count) return false;
+  const uint32_t d = s.next_display;
+  while (s.slot_of[d] < 0) s.decode_one();
+  dequantize_frame(s.slots[size_t(s.slot_of[d])].data(), s.header.vertex_count, s.header.step, positions);
+  if (frame_index) *frame_index = d;
+  s.emitted[d] = 1;
+  ++s.next_display;
+  s.release();
+  return true;
+}
+
+std::vector<float> decode_sequence(const Stream& stream, const Layers& layers, uint32_t max_layer) {
+  std::vector<ChunkView> chunks;
+  for (const auto& c : stream.layer_chunks) chunks.push_back({c.data(), c.size()});
+  SequenceDecoder decoder(stream.header, chunks, layers, max_layer);
+  const size_t frame_size = size_t(stream.header.vertex_count) * 3;
+  std::vector<float> out(frame_size * stream.header.frame_count);
+  uint32_t index = 0;
+  for (uint32_t f = 0; f < stream.header.frame_count; ++f) decoder.next(out.data() + f * frame_size, &index);
+  return out;
+}
+
+}  // namespace strata

@@ -1,0 +1,137 @@
+// The encoder: quantizes all frames to the grid, then runs the shared traversal with an Io that
+// writes residuals, one range coder per (segment, layer).
+#include <string>
+#include <thread>
+
+#include "codec/codec.h"
+#include "codec/quantizer.h"
+#include "codec/traversal.h"
+#include "common/error.h"
+#include "entropy/range_coder.h"
+#include "entropy/residual_coder.h"
+
+namespace strata {
+
+namespace {
+
+struct LayerEncoder {
+  RangeEncoder rc;
+  ResidualCoder residuals{kContextsPerLayer};
+  BitModel choice;
+};
+
+struct EncoderIo {
+  std::vector<LayerEncoder>& layers;
+
+  int32_t code(uint32_t layer, int ctx, int32_t prediction, int32_t& value) {
+    const int32_t r = value - prediction;  // |value|, |prediction| <= 2^30: no overflow
+    layers[layer].residuals.encode(layers[layer].rc, r, ctx);
+    return r;
+  }
+  uint32_t cost(uint32_t layer, int ctx, int32_t residual) { return layers[layer].residuals.cost_bits_q8(residual, ctx); }
+  template <class Cost>
+  int choose(uint32_t layer, Cost cost_of) {
+    const uint64_t linear = cost_of(kPredictLinear);
+    const uint64_t patch = cost_of(kPredictPatch);
+    LayerEncoder& e = layers[layer];
+    // Include the cost of signalling, so a tie goes to linear.
+    const bool use_patch = patch + bit_cost_q8(e.choice, 1) < linear + bit_cost_q8(e.choice, 0);
+    e.rc.encode_bit(e.choice, use_patch ? 1 : 0);
+    return use_patch ? kPredictPatch : kPredictLinear;
+  }
+};
+
+// Encodes one segment; returns its stream per layer.
+std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& order, size_t begin, size_t end,
+                                                 std::vector<int32_t>& grid, const Layers& layers,
+                                                 const StreamHeader& h) {
+  const size_t frame_size = size_t(h.vertex_count) * 3;
+  std::vector<LayerEncoder> enc(h.layer_count);
+  EncoderIo io{enc};
+  std::vector<uint32_t> magnitude(h.vertex_count, 0);
+  for (size_t i = begin; i < end; ++i) {
+    const CodedFrame& cf = order[i];
+    FrameRefs f{grid.data() + cf.frame * frame_size, cf.past >= 0 ? grid.data() + size_t(cf.past) * frame_size : nullptr,
+                cf.future >= 0 ? grid.data() + size_t(cf.future) * frame_size : nullptr};
+    code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), io);
+  }
+  std::vector<std::vector<uint8_t>> out;
+  for (auto& e : enc) out.push_back(e.rc.finish());
+  return out;
+}
+
+}  // namespace
+
+void check_layers_match(const StreamHeader& h, const Layers& layers) {
+  require(layers.layer_count == int(h.layer_count),
+          "the decomposition has " + std::to_string(layers.layer_count) + " layers, the stream " +
+              std::to_string(h.layer_count));
+  require(layers.layer_of_vertex.size() == h.vertex_count && layers.neighbour_offsets.size() == h.vertex_count + size_t(1),
+          "the connectivity has " + std::to_string(layers.layer_of_vertex.size()) + " vertices, the stream " +
+              std::to_string(h.vertex_count));
+  require(layers.vertices.size() == h.layer_count, "decomposition without per-layer vertex lists");
+  for (uint32_t l = 0; l < h.layer_count; ++l)
+    require(layers.vertices[l].size() == h.layer_vertex_counts[l],
+            "layer " + std::to_string(l + 1) + " has " + std::to_string(layers.vertices[l].size()) +
+                " vertices in the decomposition but " + std::to_string(h.layer_vertex_counts[l]) + " in the stream");
+}
+
+Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const EncodeOptions& o) {
+  validate(sequence, sequence.name);
+  require(sequence.frame_count() <= 0xFFFFFFFFu, "too many frames");
+  require(o.group_size >= 1 && o.group_size <= 1024, "group size must be in 1..1024");
+  Stream s;
+  StreamHeader& h = s.header;
+  h.vertex_count = sequence.vertex_count;
+  h.frame_count = uint32_t(sequence.frame_count());
+  h.layer_count = uint32_t(layers.layer_count);
+  h.group_size = o.group_size;
+  h.keyframe_interval = o.keyframe_interval;
+  h.step = o.step > 0 ? o.step : step_for_bits(sequence, o.bits);
+  h.predictor = o.predictor;
+  for (const auto& l : layers.vertices) h.layer_vertex_counts.push_back(uint32_t(l.size()));
+  check_header(h);
+  check_layers_match(h, layers);
+
+  const size_t frame_size = size_t(h.vertex_count) * 3;
+  std::vector<int32_t> grid(frame_size * h.frame_count);
+  for (uint32_t f = 0; f < h.frame_count; ++f)
+    quantize_frame(sequence.frame(f), h.vertex_count, h.step, grid.data() + f * frame_size);
+
+  const std::vector<CodedFrame> order = coding_order(h.frame_count, h.group_size, h.keyframe_interval);
+  const uint32_t segments = segment_count(h.frame_count, h.keyframe_interval);
+  std::vector<size_t> seg_begin(segments + 1, order.size());
+  for (size_t i = order.size(); i-- > 0;) seg_begin[order[i].segment] = i;
+
+  // Segments are independent: encode them on up to `threads` threads; the result does not
+  // depend on the thread count.
+  std::vector<std::vector<std::vector<uint8_t>>> per_segment(segments);
+  const uint32_t threads = uint32_t(o.threads < 1 ? 1 : o.threads);
+  if (threads == 1 || segments == 1) {
+    for (uint32_t seg = 0; seg < segments; ++seg)
+      per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h);
+  } else {
+    std::vector<std::thread> pool;
+    std::vector<std::string> errors(threads);
+    for (uint32_t t = 0; t < threads; ++t)
+      pool.emplace_back([&, t] {
+        try {
+          for (uint32_t seg = t; seg < segments; seg += threads)
+            per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h);
+        } catch (const std::exception& e) {
+          errors[t] = e.what();
+        }
+      });
+    for (auto& th : pool) th.join();
+    for (const auto& e : errors)
+      if (!e.empty()) throw Error(e);
+  }
+  for (uint32_t l = 0; l < h.layer_count; ++l) {
+    std::vector<std::vector<uint8_t>> segs;
+    for (uint32_t seg = 0; seg < segments; ++seg) segs.push_back(std::move(per_segment[seg][l]));
+    s.layer_chunks.push_back(join_segments(segs));
+  }
+  return s;
+}
+
+}  // namespace strata

@@ -1,0 +1,43 @@
+#include "codec/quantizer.h"
+
+#include <cmath>
+#include <string>
+
+#include "codec/predictors.h"
+#include "common/error.h"
+
+namespace strata {
+
+double step_for_bits(const MeshSequence& s, int bits) {
+  require(bits >= 1 && bits <= 30, "quantization bits must be in 1..30, got " + std::to_string(bits));
+  require(s.vertex_count > 0 && s.frame_count() > 0, "cannot choose a step for an empty sequence");
+  const float* p = s.frame(0);
+  double lo[3] = {p[0], p[1], p[2]}, hi[3] = {p[0], p[1], p[2]};
+  for (uint32_t v = 0; v < s.vertex_count; ++v)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::fmin(lo[a], double(p[v * 3 + a]));
+      hi[a] = std::fmax(hi[a], double(p[v * 3 + a]));
+    }
+  const double dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
+  const double diagonal = std::sqrt(dx * dx + dy * dy + dz * dz);
+  require(diagonal > 0, "frame 0 has a zero-size bounding box: give the step explicitly");
+  return diagonal / double(uint64_t(1) << bits);
+}
+
+void quantize_frame(const float* positions, uint32_t vertex_count, double step, int32_t* grid) {
+  require(step > 0 && std::isfinite(step), "quantization step must be positive and finite");
+  const double limit = double(1 << 30);
+  for (size_t i = 0; i < size_t(vertex_count) * 3; ++i) {
+    const double g = std::floor(double(positions[i]) / step + 0.5);
+    if (!(std::fabs(g) < limit))
+      throw Error("quantization step " + std::to_string(step) + " is too small for coordinate " +
+                  std::to_string(positions[i]) + " (grid limit 2^30)");
+    grid[i] = int32_t(g);
+  }
+}
+
+void dequantize_frame(const int32_t* grid, uint32_t vertex_count, double step, float* positions) {
+  for (size_t i = 0; i < size_t(vertex_count) * 3; ++i) positions[i] = float(double(grid[i]) * step);
+}
+
+}  // namespace strata

@@ -1,0 +1,176 @@
+#include "codec/stream.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "codec/frame_order.h"
+#include "common/error.h"
+
+namespace strata {
+
+namespace {
+
+const uint8_t kMagic[4] = {'S', 'T', 'R', 'M'};
+
+void put_u8(std::vector<uint8_t>& out, uint8_t v) { out.push_back(v); }
+void put_u32(std::vector<uint8_t>& out, uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
+}
+void put_f64(std::vector<uint8_t>& out, double v) {
+  uint64_t bits;
+  std::memcpy(&bits, &v, 8);
+  for (int i = 0; i < 8; ++i) out.push_back(uint8_t(bits >> (8 * i)));
+}
+
+// Bounds-checked little-endian reader.
+struct Reader {
+  const uint8_t* data;
+  size_t size;
+  size_t pos = 0;
+  void need(size_t n, const char* what) {
+    if (size - pos < n) throw Error(std::string("stream truncated in ") + what);
+  }
+  uint8_t u8(const char* what) {
+    need(1, what);
+    return data[pos++];
+  }
+  uint32_t u32(const char* what) {
+    need(4, what);
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= uint32_t(data[pos + i]) << (8 * i);
+    pos += 4;
+    return v;
+  }
+  double f64(const char* what) {
+    need(8, what);
+    uint64_t bits = 0;
+    for (int i = 0; i < 8; ++i) bits |= uint64_t(data[pos + i]) << (8 * i);
+    pos += 8;
+    double v;
+    std::memcpy(&v, &bits, 8);
+    return v;
+  }
+};
+
+}  // namespace
+
+void check_header(const StreamHeader& h) {
+  require(h.vertex_count > 0, "stream has no vertices");
+  require(h.frame_count > 0, "stream has no frames");
+  require(h.layer_count >= 1 && h.layer_count <= uint32_t(kMaxLayers),
+          "stream layer count " + std::to_string(h.layer_count) + " is outside 1..32");
+  require(h.group_size >= 1 && h.group_size <= 1024, "stream group size is outside 1..1024");
+  require(h.keyframe_interval == 0 || h.keyframe_interval >= 1, "bad key-frame interval");
+  require(std::isfinite(h.step) && h.step > 0, "stream quantization step is not a positive finite number");
+  require(uint8_t(h.predictor) <= 2, "unknown predictor mode " + std::to_string(int(h.predictor)));
+  require(h.layer_vertex_counts.size() == h.layer_count, "layer vertex count table has the wrong size");
+  uint64_t total = 0;
+  for (uint32_t c : h.layer_vertex_counts) total += c;
+  require(total == h.vertex_count, "layer vertex counts do not add up to the vertex count");
+}
+
+std::vector<uint8_t> serialize_header(const StreamHeader& h, const std::vector<uint64_t>& chunk_sizes) {
+  check_header(h);
+  require(chunk_sizes.size() == h.layer_count, "one chunk per layer expected");
+  std::vector<uint8_t> out(kMagic, kMagic + 4);
+  put_u8(out, kStreamVersion);
+  put_u8(out, uint8_t(h.layer_count));
+  put_u8(out, uint8_t(h.predictor));
+  put_u8(out, 0);  // flags, reserved
+  put_u32(out, h.vertex_count);
+  put_u32(out, h.frame_count);
+  put_u32(out, h.group_size);
+  put_u32(out, h.keyframe_interval);
+  put_f64(out, h.step);
+  for (uint32_t c : h.layer_vertex_counts) put_u32(out, c);
+  for (uint64_t c : chunk_sizes) {
+    require(c <= 0xFFFFFFFFu, "layer chunk larger than 4 GiB");
+    put_u32(out, uint32_t(c));
+  }
+  return out;
+}
+
+std::vector<uint8_t> serialize(const Stream& s) {
+  std::vector<uint64_t> sizes;
+  for (const auto& c : s.layer_chunks) sizes.push_back(c.size());
+  std::vector<uint8_t> out = serialize_header(s.header, sizes);
+  for (const auto& c : s.layer_chunks) out.insert(out.end(), c.begin(), c.end());
+  return out;
+}
+
+StreamHeader parse_header(const uint8_t* data, size_t size, size_t* header_size, std::vector<uint64_t>* chunk_sizes) {
+  Reader r{data, size};
+  r.need(4, "magic");
+  require(std::memcmp(data, kMagic, 4) == 0, "not a strata stream (bad magic)");
+  r.pos = 4;
+  const uint8_t version = r.u8("version");
+  require(version == kStreamVersion, "unsupported stream version " + std::to_string(version));
+  StreamHeader h;
+  h.layer_count = r.u8("header");
+  h.predictor = PredictorMode(r.u8("header"));
+  const uint8_t flags = r.u8("header");
+  require(flags == 0, "unknown stream flags " + std::to_string(flags));
+  h.vertex_count = r.u32("header");
+  h.frame_count = r.u32("header");
+  h.group_size = r.u32("header");
+  h.keyframe_interval = r.u32("header");
+  h.step = r.f64("header");
+  require(h.layer_count >= 1 && h.layer_count <= uint32_t(kMaxLayers), "stream layer count outside 1..32");
+  for (uint32_t l = 0; l < h.layer_count; ++l) h.layer_vertex_counts.push_back(r.u32("layer table"));
+  check_header(h);
+  std::vector<uint64_t> sizes;
+  for (uint32_t l = 0; l < h.layer_count; ++l) sizes.push_back(r.u32("chunk table"));
+  if (header_size) *header_size = r.pos;
+  if (chunk_sizes) *chunk_sizes = sizes;
+  return h;
+}
+
+Stream parse_stream(const uint8_t* data, size_t size) {
+  size_t pos = 0;
+  std::vector<uint64_t> sizes;
+  Stream s;
+  s.header = parse_header(data, size, &pos, &sizes);
+  for (uint64_t c : sizes) {
+    require(c <= size - pos, "stream truncated: a layer chunk runs past the end");
+    s.layer_chunks.emplace_back(data + pos, data + pos + c);
+    pos += size_t(c);
+  }
+  require(pos == size, "stream has " + std::to_string(size - pos) + " trailing bytes");
+  return s;
+}
+
+std::vector<uint8_t> join_segments(const std::vector<std::vector<uint8_t>>& segments) {
+  std::vector<uint8_t> out;
+  for (size_t i = 0; i + 1 < segments.size(); ++i) {
+    require(segments[i].size() <= 0xFFFFFFFFu, "segment larger than 4 GiB");
+    put_u32(out, uint32_t(segments[i].size()));
+  }
+  for (const auto& s : segments) out.insert(out.end(), s.begin(), s.end());
+  return out;
+}
+
+std::vector<SegmentView> split_chunk(const uint8_t* data, size_t size, uint32_t segment_count) {
+  // Table of segment_count - 1 sizes; the last segment takes the rest.
+  require(segment_count >= 1, "no segments");
+  Reader r{data, size};
+  r.need(size_t(segment_count - 1) * 4, "segment table");
+  std::vector<uint64_t> sizes;
+  uint64_t total = 0;
+  for (uint32_t i = 0; i + 1 < segment_count; ++i) {
+    sizes.push_back(r.u32("segment table"));
+    total += sizes.back();
+  }
+  const size_t rest = size - r.pos;
+  require(total <= rest, "segment table describes more bytes than the layer chunk holds");
+  sizes.push_back(rest - total);
+  std::vector<SegmentView> out;
+  size_t pos = r.pos;
+  for (uint64_t s : sizes) {
+    out.push_back({data + pos, size_t(s)});
+    pos += size_t(s);
+  }
+  return out;
+}
+
+}  // namespace strata

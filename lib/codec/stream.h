@@ -1,0 +1,65 @@
+// The strata stream: a header and one chunk per spatial layer (spec/bitstream.md).
+//
+// Layer l's chunk holds, for every frame, the residuals of the vertices of layer l (and the
+// predictor choice of that layer and frame), so a client that stops after layer l's chunk can
+// still decode layers 1..l of every frame. Each chunk is split into segments (one per key-frame
+// interval), each an independent range-coded stream with fresh models.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace strata {
+
+enum class PredictorMode : uint8_t {
+  linear = 0,    // motion-vector averaging only
+  patch = 1,     // non-linear rotation-compensating predictor (linear where degenerate)
+  adaptive = 2,  // encoder chooses per layer and frame, one coded bit per (layer > 1, frame)
+};
+
+constexpr uint8_t kStreamVersion = 1;
+constexpr int kMaxLayers = 32;
+
+struct StreamHeader {
+  uint32_t vertex_count = 0;
+  uint32_t frame_count = 0;
+  uint32_t layer_count = 1;
+  uint32_t group_size = 1;         // 1: LOPC; 2: LBPC; 2^k: hierarchical B
+  uint32_t keyframe_interval = 0;  // 0: one segment
+  double step = 0;                 // quantization step
+  PredictorMode predictor = PredictorMode::adaptive;
+  std::vector<uint32_t> layer_vertex_counts;  // layer_count entries, must match the decomposition
+};
+
+// A layer chunk split into its segments (views into the chunk bytes).
+struct SegmentView {
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+};
+
+struct Stream {
+  StreamHeader header;
+  std::vector<std::vector<uint8_t>> layer_chunks;  // layer_count chunks, coarse to fine
+};
+
+// Header bytes (without chunks) and the whole stream.
+std::vector<uint8_t> serialize_header(const StreamHeader& header, const std::vector<uint64_t>& chunk_sizes);
+std::vector<uint8_t> serialize(const Stream& stream);
+
+// Parses a header; *header_size receives its byte length and chunk_sizes the chunk lengths.
+// Throws Error on anything malformed or implausible.
+StreamHeader parse_header(const uint8_t* data, size_t size, size_t* header_size, std::vector<uint64_t>* chunk_sizes);
+
+// Parses a whole stream (header followed by exactly its chunks). Throws Error when malformed.
+Stream parse_stream(const uint8_t* data, size_t size);
+
+// Builds a layer chunk from its segment streams / splits one back. split_chunk throws Error when
+// the segment table does not describe exactly the chunk.
+std::vector<uint8_t> join_segments(const std::vector<std::vector<uint8_t>>& segments);
+std::vector<SegmentView> split_chunk(const uint8_t* data, size_t size, uint32_t segment_count);
+
+// Checks that a header is consistent on its own (counts, ranges). Throws Error otherwise.
+void check_header(const StreamHeader& header);
+
+}  // namespace strata
