@@ -9,7 +9,14 @@ foreach(dir ${test_dirs})
     file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
     if(srcs)
       add_executable(test_${mod} ${srcs})
-      target_link_libraries(test_${mod} PRIVATE strata GTest::gtest_main nlohmann_json::nlohmann_json)
+      # A module's tests link that module (plus the test-data helpers), so they build even while
+      # another module is broken; folders that are not a module (cli, ...) link everything.
+      if(TARGET strata_${mod})
+        target_link_libraries(test_${mod} PRIVATE strata_${mod} strata_synth strata_metrics)
+      else()
+        target_link_libraries(test_${mod} PRIVATE strata)
+      endif()
+      target_link_libraries(test_${mod} PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
       target_compile_definitions(test_${mod} PRIVATE
         STRATA_SOURCE_DIR="${STRATA_SOURCE_DIR}" STRATA_DATA_DIR="${STRATA_DATA_DIR}"
         STRATA_BINARY_DIR="${CMAKE_BINARY_DIR}")
