@@ -15,12 +15,12 @@ foreach(dir ${test_dirs})
         target_link_libraries(test_${mod} PRIVATE strata_${mod} strata_synth strata_metrics)
       else()
         target_link_libraries(test_${mod} PRIVATE strata)
+        add_dependencies(test_${mod} strata_cli)  # these tests run the CLI
       endif()
       target_link_libraries(test_${mod} PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
       target_compile_definitions(test_${mod} PRIVATE
         STRATA_SOURCE_DIR="${STRATA_SOURCE_DIR}" STRATA_DATA_DIR="${STRATA_DATA_DIR}"
         STRATA_BINARY_DIR="${CMAKE_BINARY_DIR}")
-      add_dependencies(test_${mod} strata_cli)
       gtest_discover_tests(test_${mod} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${mod})
     endif()
   endif()
