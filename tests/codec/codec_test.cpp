@@ -1,0 +1,175 @@
+// Round trips of the layered predictive codec: error bound, layered decoding, every frame order
+// and predictor, determinism, and corrupt streams.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "codec/codec.h"
+#include "codec/quantizer.h"
+#include "common/error.h"
+#include "layers/layers.h"
+#include "synth/synth.h"
+
+using namespace strata;
+
+namespace {
+
+Layers layers_of(const MeshSequence& s, int count) {
+  DecomposeOptions o;
+  o.layer_count = count;
+  return decompose(s.indices.data(), s.indices.size(), s.vertex_count, o);
+}
+
+// Every decoded coordinate within step/2 of the original, plus the float rounding of the output.
+void expect_within_half_step(const MeshSequence& s, const std::vector<float>& decoded, double step) {
+  ASSERT_EQ(decoded.size(), s.positions.size());
+  double worst = 0;
+  for (size_t i = 0; i < decoded.size(); ++i) {
+    const double bound = step * 0.5 * (1 + 1e-9) + std::fabs(double(s.positions[i])) * 1.2e-7;
+    const double e = std::fabs(double(decoded[i]) - double(s.positions[i]));
+    worst = std::fmax(worst, e / bound);
+    ASSERT_LE(e, bound) << "coordinate " << i;
+  }
+  EXPECT_GT(worst, 0.1) << "suspiciously exact: is the step applied?";
+}
+
+struct Case {
+  uint32_t group;
+  uint32_t key;
+  PredictorMode predictor;
+};
+
+}  // namespace
+
+TEST(Codec, RoundTripWithinHalfStepForEveryOrderAndPredictor) {
+  MeshSequence s = synth::closed_surface(3, 23);
+  Layers layers = layers_of(s, 5);
+  for (Case c : {Case{1, 0, PredictorMode::linear}, Case{1, 0, PredictorMode::patch}, Case{1, 0, PredictorMode::adaptive},
+                 Case{2, 0, PredictorMode::adaptive}, Case{2, 0, PredictorMode::patch}, Case{16, 0, PredictorMode::adaptive},
+                 Case{4, 7, PredictorMode::adaptive}, Case{1, 5, PredictorMode::linear}}) {
+    EncodeOptions o;
+    o.bits = 10;
+    o.group_size = c.group;
+    o.keyframe_interval = c.key;
+    o.predictor = c.predictor;
+    Stream stream = encode_sequence(s, layers, o);
+    // Through bytes, as a file would.
+    std::vector<uint8_t> bytes = serialize(stream);
+    Stream parsed = parse_stream(bytes.data(), bytes.size());
+    std::vector<float> decoded = decode_sequence(parsed, layers, parsed.header.layer_count);
+    SCOPED_TRACE("group " + std::to_string(c.group) + " key " + std::to_string(c.key) + " predictor " +
+                 std::to_string(int(c.predictor)));
+    expect_within_half_step(s, decoded, stream.header.step);
+  }
+}
+
+TEST(Codec, OpenAndMultiComponentMeshes) {
+  for (MeshSequence s : {synth::cloth_sheet(12, 9), synth::components(2, 9, true), synth::uv_seam_cylinder(16, 8, 9)}) {
+    Layers layers = layers_of(s, 0);
+    EncodeOptions o;
+    o.bits = 12;
+    o.group_size = 4;
+    Stream stream = encode_sequence(s, layers, o);
+    expect_within_half_step(s, decode_sequence(stream, layers, stream.header.layer_count), stream.header.step);
+  }
+}
+
+TEST(Codec, AbsoluteStepIsHonoured) {
+  MeshSequence s = synth::cloth_sheet(10, 5);
+  Layers layers = layers_of(s, 3);
+  EncodeOptions o;
+  o.step = 0.003;
+  Stream stream = encode_sequence(s, layers, o);
+  EXPECT_EQ(stream.header.step, 0.003);
+  expect_within_half_step(s, decode_sequence(stream, layers, 3), 0.003);
+}
+
+TEST(Codec, LayeredDecodingMatchesFullDecodeOnCoarseVertices) {
+  MeshSequence s = synth::closed_surface(3, 12);
+  Layers layers = layers_of(s, 5);
+  EncodeOptions o;
+  o.group_size = 2;
+  Stream stream = encode_sequence(s, layers, o);
+  std::vector<float> full = decode_sequence(stream, layers, 5);
+  for (uint32_t l = 1; l < 5; ++l) {
+    // Only the first l chunks are given to the decoder: it must not need the rest.
+    std::vector<ChunkView> chunks;
+    for (uint32_t i = 0; i < l; ++i) chunks.push_back({stream.layer_chunks[i].data(), stream.layer_chunks[i].size()});
+    SequenceDecoder decoder(stream.header, chunks, layers, l);
+    std::vector<float> frame(size_t(s.vertex_count) * 3);
+    uint32_t index = 0;
+    for (uint32_t f = 0; f < 12; ++f) {
+      ASSERT_TRUE(decoder.next(frame.data(), &index));
+      ASSERT_EQ(index, f);
+      for (uint32_t v = 0; v < s.vertex_count; ++v)
+        for (int a = 0; a < 3; ++a) {
+          const float got = frame[v * 3 + a];
+          if (layers.layer_of_vertex[v] <= l)
+            ASSERT_EQ(got, full[(size_t(f) * s.vertex_count + v) * 3 + a]);
+          else
+            ASSERT_EQ(got, 0.0f);
+        }
+    }
+    EXPECT_FALSE(decoder.next(frame.data(), &index));
+  }
+}
+
+TEST(Codec, StreamIsDeterministicAndThreadCountIndependent) {
+  MeshSequence s = synth::closed_surface(2, 30);
+  Layers layers = layers_of(s, 4);
+  EncodeOptions o;
+  o.keyframe_interval = 8;
+  o.group_size = 4;
+  std::vector<uint8_t> a = serialize(encode_sequence(s, layers, o));
+  o.threads = 3;
+  std::vector<uint8_t> b = serialize(encode_sequence(s, layers, o));
+  EXPECT_EQ(a, b);
+}
+
+TEST(Codec, LayerCountMismatchIsAnError) {
+  MeshSequence s = synth::closed_surface(2, 4);
+  Stream stream = encode_sequence(s, layers_of(s, 4), EncodeOptions{});
+  EXPECT_THROW(decode_sequence(stream, layers_of(s, 3), 3), Error);
+  EXPECT_THROW(decode_sequence(stream, layers_of(s, 4), 5), Error);
+}
+
+TEST(Codec, TruncatedAndCorruptStreamsFailCleanly) {
+  MeshSequence s = synth::closed_surface(2, 10);
+  Layers layers = layers_of(s, 4);
+  EncodeOptions o;
+  o.group_size = 2;
+  std::vector<uint8_t> bytes = serialize(encode_sequence(s, layers, o));
+  // Every truncation is refused (the chunk table no longer matches).
+  for (size_t n = 0; n < bytes.size(); n += 7) {
+    EXPECT_THROW(parse_stream(bytes.data(), n), Error) << "length " << n;
+  }
+  // Random byte flips: an Error or a decode, never a crash or a hang (ASan/UBSan build checks
+  // memory safety).
+  std::mt19937 rng(42);
+  int errors = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<uint8_t> bad = bytes;
+    const int flips = 1 + int(rng() % 4);
+    for (int k = 0; k < flips; ++k) bad[rng() % bad.size()] ^= uint8_t(1u << (rng() % 8));
+    try {
+      Stream st = parse_stream(bad.data(), bad.size());
+      decode_sequence(st, layers, st.header.layer_count);
+    } catch (const Error&) {
+      ++errors;
+    }
+  }
+  EXPECT_GT(errors, 30);
+}
+
+TEST(Quantizer, StepForBitsIsDiagonalOverPowerOfTwo) {
+  MeshSequence s;
+  s.vertex_count = 2;
+  s.positions = {0, 0, 0, 3, 4, 0};
+  s.times = {0};
+  EXPECT_DOUBLE_EQ(step_for_bits(s, 8), 5.0 / 256);
+  EXPECT_THROW(step_for_bits(s, 0), Error);
+  int32_t grid[6];
+  EXPECT_THROW(quantize_frame(s.positions.data(), 2, 1e-12, grid), Error);
+}
