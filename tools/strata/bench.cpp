@@ -1,11 +1,103 @@
-// strata bench: not built yet (see the issue that owns this command).
+// strata bench: measures the codec on a glTF morph animation without writing anything:
+// rate (bpvf), error (KG, max, RMSE) and single-thread encode/decode throughput.
+#include <chrono>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "codec/codec.h"
+#include "codec_options.h"
 #include "command.h"
+#include "gltf/document.h"
+#include "gltf/sequence.h"
+#include "metrics/metrics.h"
 
 namespace strata::cli {
 
+namespace {
+
+struct BenchArgs {
+  std::string input;
+  CodecFlags codec;
+  int repeat = 3;
+  bool json = false;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void run_bench(const BenchArgs& a) {
+  gltf::Document doc = gltf::read_document(a.input);
+  std::vector<gltf::SequencePrimitive> prims = gltf::extract_sequences(doc);
+  require(!prims.empty(), a.input + ": no primitive with POSITION morph targets");
+  for (const auto& p : prims) {
+    const MeshSequence& s = p.sequence;
+    const uint64_t vf = uint64_t(s.vertex_count) * s.frame_count();
+    auto t0 = std::chrono::steady_clock::now();
+    Layers layers = decompose(s.indices.data(), s.indices.size(), s.vertex_count, a.codec.decompose_options());
+    const double t_layers = seconds_since(t0);
+    EncodeOptions eo = a.codec.encode_options();
+    eo.threads = 1;
+    Stream stream;
+    double t_encode = 1e30, t_decode = 1e30;
+    std::vector<float> decoded;
+    for (int r = 0; r < a.repeat; ++r) {
+      t0 = std::chrono::steady_clock::now();
+      stream = encode_sequence(s, layers, eo);
+      t_encode = std::min(t_encode, seconds_since(t0));
+      t0 = std::chrono::steady_clock::now();
+      decoded = decode_sequence(stream, layers, stream.header.layer_count);
+      t_decode = std::min(t_decode, seconds_since(t0));
+    }
+    const std::vector<uint8_t> bytes = serialize(stream);
+    ErrorMetrics e = compare_positions(s.positions.data(), decoded.data(), s.vertex_count, s.frame_count());
+    nlohmann::json j;
+    j["input"] = a.input;
+    j["mesh"] = p.mesh;
+    j["primitive"] = p.primitive;
+    j["vertices"] = s.vertex_count;
+    j["frames"] = s.frame_count();
+    j["layers"] = stream.header.layer_count;
+    std::vector<uint32_t> counts = stream.header.layer_vertex_counts;
+    j["layer_vertices"] = counts;
+    std::vector<size_t> chunk_bytes;
+    for (const auto& c : stream.layer_chunks) chunk_bytes.push_back(c.size());
+    j["layer_bytes"] = chunk_bytes;
+    j["order"] = a.codec.order;
+    j["group_size"] = eo.group_size;
+    j["predictor"] = a.codec.predictor;
+    j["step"] = stream.header.step;
+    j["stream_bytes"] = bytes.size();
+    j["bpvf"] = bpvf(uint64_t(bytes.size()) * 8, s.vertex_count, s.frame_count());
+    j["kg"] = e.kg;
+    j["max_abs"] = e.max_abs;
+    j["rmse"] = e.rmse;
+    j["decompose_seconds"] = t_layers;
+    j["encode_vertex_frames_per_second"] = double(vf) / t_encode;
+    j["decode_vertex_frames_per_second"] = double(vf) / t_decode;
+    if (a.json) {
+      std::cout << j.dump() << "\n";
+    } else {
+      std::cout << a.input << " mesh " << p.mesh << " primitive " << p.primitive << ": " << s.vertex_count << " vertices, "
+                << s.frame_count() << " frames, " << stream.header.layer_count << " layers, step " << stream.header.step << "\n"
+                << "  stream " << bytes.size() << " bytes, " << j["bpvf"].get<double>() << " bpvf, KG " << e.kg << ", max error "
+                << e.max_abs << "\n"
+                << "  encode " << double(vf) / t_encode / 1e6 << " M vertex-frames/s, decode " << double(vf) / t_decode / 1e6
+                << " M vertex-frames/s (one thread, best of " << a.repeat << ")\n";
+    }
+  }
+}
+
+}  // namespace
+
 void add_bench_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("bench", "(not implemented yet)");
-  cmd->callback([] { run_guarded("bench", [] { throw std::runtime_error("not implemented yet"); }); });
+  auto args = std::make_shared<BenchArgs>();
+  auto* cmd = app.add_subcommand("bench", "Measure rate, error and codec speed on a glTF morph animation (writes nothing)");
+  cmd->add_option("input", args->input, "input .glb or .gltf")->required();
+  args->codec.add_to(*cmd);
+  cmd->add_option("--repeat", args->repeat, "timing runs (the best is reported)")->check(CLI::Range(1, 100));
+  cmd->add_flag("--json", args->json, "one JSON object per primitive and line");
+  cmd->callback([args] { run_guarded("bench", [&] { run_bench(*args); }); });
 }
 
 }  // namespace strata::cli
