@@ -1,0 +1,62 @@
+// OBJ and OFF mesh sequences: one file per frame, same connectivity in every frame.
+//
+// Reading: positions and faces only (OBJ `v` and `f`; every other statement such as vt, vn, g, o,
+// usemtl is skipped). Polygons are fan-triangulated (v0 v1 v2, v0 v2 v3, ...). Every problem is
+// reported as one Error line that starts with the file name (and line number where there is one).
+// Writing: OBJ, positions printed in the shortest form that reads back to the same float, so
+// write -> read is bit-identical.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/mesh_sequence.h"
+
+namespace strata::io {
+
+// One frame read from a file.
+struct MeshFrame {
+  std::vector<float> positions;   // xyz per vertex
+  std::vector<uint32_t> indices;  // triangles, 3 per triangle, 0-based
+  uint32_t vertex_count() const { return uint32_t(positions.size() / 3); }
+};
+
+// Parses OBJ / OFF text. `what` (usually the file name) starts every error message.
+MeshFrame parse_obj(std::string_view text, const std::string& what);
+MeshFrame parse_off(std::string_view text, const std::string& what);
+
+// Reads one .obj or .off file (chosen by extension, case-insensitive).
+MeshFrame read_mesh_file(const std::string& path);
+
+// True for names ending in .obj or .off (any case).
+bool is_mesh_file_name(const std::string& path);
+
+// The frame files of `inputs` in frame order. Each input is a file, or a directory whose .obj/.off
+// files (not recursive) are taken. All files together are then ordered by the number in their
+// name: the LAST run of digits in the file name without extension ("frame_2.obj" = 2,
+// "cow10.obj" = 10, "take3_0007.obj" = 7), compared as a number, so 2.obj comes before 10.obj.
+// Files whose names hold no digits come after all numbered ones. Ties (equal numbers, or no
+// number) are ordered by the full path, byte by byte. Throws Error if there is no file at all.
+std::vector<std::string> list_frame_files(const std::vector<std::string>& inputs);
+
+// Reads the frames listed by list_frame_files(inputs) into one sequence; frame k gets time k/fps.
+// Throws Error naming the file whose vertex count or connectivity differs from the first frame.
+// The sequence name is the directory name when one directory is given, else the first file's
+// name without extension and trailing frame number.
+MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps = 30.0);
+
+// OBJ text of one frame: a comment line, `v x y z` per vertex, `f a b c` per triangle (1-based).
+std::string format_obj(const MeshSequence& sequence, size_t frame);
+
+// Name of frame k's file in an exported sequence of `frame_count` frames: "frame_" + k
+// zero-padded to max(4, digits of frame_count-1) + ".obj", e.g. frame_0007.obj. Zero padding
+// keeps plain `ls` and shell globs in frame order too; list_frame_files reads the number.
+std::string obj_frame_file_name(size_t frame, size_t frame_count);
+
+// Writes every frame to directory/obj_frame_file_name(k, F), creating the directory if needed.
+// Refuses (throws Error) if the directory already holds .obj/.off files it would not overwrite,
+// so that reading the directory back gives exactly this sequence. Returns the paths written.
+std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const std::string& directory);
+
+}  // namespace strata::io
