@@ -7,6 +7,7 @@
 // write -> read is bit-identical.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -14,6 +15,9 @@
 #include "common/mesh_sequence.h"
 
 namespace strata::io {
+
+// Called after each frame file is read or written with (frames done, total frames).
+using Progress = std::function<void(size_t done, size_t total)>;
 
 // One frame read from a file.
 struct MeshFrame {
@@ -44,7 +48,7 @@ std::vector<std::string> list_frame_files(const std::vector<std::string>& inputs
 // Throws Error naming the file whose vertex count or connectivity differs from the first frame.
 // The sequence name is the directory name when one directory is given, else the first file's
 // name without extension and trailing frame number.
-MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps = 30.0);
+MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps = 30.0, const Progress& progress = {});
 
 // OBJ text of one frame: a comment line, `v x y z` per vertex, `f a b c` per triangle (1-based).
 std::string format_obj(const MeshSequence& sequence, size_t frame);
@@ -57,6 +61,7 @@ std::string obj_frame_file_name(size_t frame, size_t frame_count);
 // Writes every frame to directory/obj_frame_file_name(k, F), creating the directory if needed.
 // Refuses (throws Error) if the directory already holds .obj/.off files it would not overwrite,
 // so that reading the directory back gives exactly this sequence. Returns the paths written.
-std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const std::string& directory);
+std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const std::string& directory,
+                                            const Progress& progress = {});
 
 }  // namespace strata::io

@@ -112,7 +112,7 @@ std::vector<std::string> list_frame_files(const std::vector<std::string>& inputs
   return paths;
 }
 
-MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps) {
+MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps, const Progress& progress) {
   require(std::isfinite(fps) && fps > 0 && fps <= 1e6, "frame rate must be positive and finite, got " + std::to_string(fps));
   const std::vector<std::string> paths = list_frame_files(inputs);
   MeshSequence s;
@@ -146,6 +146,7 @@ MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps) {
     }
     s.positions.insert(s.positions.end(), frame.positions.begin(), frame.positions.end());
     s.times.push_back(float(double(f) / fps));
+    if (progress) progress(f + 1, paths.size());
   }
   validate(s, paths[0]);
   return s;
@@ -159,7 +160,8 @@ std::string obj_frame_file_name(size_t frame, size_t frame_count) {
   return "frame_" + number + ".obj";
 }
 
-std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const std::string& directory) {
+std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const std::string& directory,
+                                            const Progress& progress) {
   validate(sequence, sequence.name);
   const size_t frames = sequence.frame_count();
   std::error_code ec;
@@ -186,6 +188,7 @@ std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const 
     out.close();
     if (!out) throw Error(path + ": write failed");
     written.push_back(path);
+    if (progress) progress(f + 1, frames);
   }
   return written;
 }

@@ -7,6 +7,23 @@
 #include "common/error.h"
 
 namespace strata {
+namespace {
+
+ErrorMetrics finish(double error_sq, double spread_sq, double vertex_frames, double max_abs) {
+  ErrorMetrics m;
+  if (spread_sq > 0)
+    m.kg = 100.0 * std::sqrt(error_sq) / std::sqrt(spread_sq);
+  else
+    m.kg = error_sq > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+  m.max_abs = max_abs;
+  m.rmse = vertex_frames > 0 ? std::sqrt(error_sq / vertex_frames) : 0.0;
+  m.error_sq = error_sq;
+  m.spread_sq = spread_sq;
+  m.vertex_frames = vertex_frames;
+  return m;
+}
+
+}  // namespace
 
 ErrorMetrics compare_positions(const float* original, const float* decoded, size_t vertex_count, size_t frames) {
   ErrorMetrics m;
@@ -29,13 +46,12 @@ ErrorMetrics compare_positions(const float* original, const float* decoded, size
         if (abs_d > max_abs) max_abs = abs_d;
       }
   }
-  if (spread_sq > 0)
-    m.kg = 100.0 * std::sqrt(error_sq) / std::sqrt(spread_sq);
-  else
-    m.kg = error_sq > 0 ? std::numeric_limits<double>::infinity() : 0.0;
-  m.max_abs = max_abs;
-  m.rmse = std::sqrt(error_sq / (double(vertex_count) * double(frames)));
-  return m;
+  return finish(error_sq, spread_sq, double(vertex_count) * double(frames), max_abs);
+}
+
+ErrorMetrics combine(const ErrorMetrics& a, const ErrorMetrics& b) {
+  return finish(a.error_sq + b.error_sq, a.spread_sq + b.spread_sq, a.vertex_frames + b.vertex_frames,
+                a.max_abs > b.max_abs ? a.max_abs : b.max_abs);
 }
 
 ErrorMetrics compare_sequences(const MeshSequence& original, const MeshSequence& decoded) {

@@ -20,7 +20,17 @@ struct ErrorMetrics {
   double max_abs = 0;
   // Root mean square of the per-vertex Euclidean distance |p - p'| over all V * F vertex positions.
   double rmse = 0;
+  // The sums behind them, so that metrics of several primitives can be combined (combine()):
+  // sum of squared coordinate errors, sum of squared distances from the original frame centroid,
+  // and the number of vertex positions compared (V * F).
+  double error_sq = 0;
+  double spread_sq = 0;
+  double vertex_frames = 0;
 };
+
+// Metrics of several parts together, as if their errors and spreads were one animation
+// (each part keeps its own frame centroids).
+ErrorMetrics combine(const ErrorMetrics& a, const ErrorMetrics& b);
 
 // Compares `frames` frames of `vertex_count` xyz positions (frame-major, as in MeshSequence).
 ErrorMetrics compare_positions(const float* original, const float* decoded, size_t vertex_count, size_t frames);

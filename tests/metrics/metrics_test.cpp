@@ -99,3 +99,28 @@ TEST(Metrics, Bpvf) {
 
 }  // namespace
 }  // namespace strata
+
+namespace strata {
+namespace {
+
+TEST(Metrics, CombineAddsErrorsAndSpreads) {
+  // Part 1 (from KgOnOneFrameByHand): error^2 0.25, spread^2 2, V*F 2, max 0.5.
+  // Part 2 (from KgPerAxisOverThreeVertices): error^2 9, spread^2 36, V*F 3, max 1.
+  // Together: KG = 100 * sqrt(9.25) / sqrt(38) = 49.33822...; RMSE = sqrt(9.25 / 5); max 1.
+  const ErrorMetrics a = compare_positions(std::vector<float>{0, 0, 0, 2, 0, 0}.data(),
+                                           std::vector<float>{0, 0, 0, 2, 0, 0.5f}.data(), 2, 1);
+  const ErrorMetrics b = compare_positions(std::vector<float>{0, 0, 0, 3, 0, 0, 0, 3, 6}.data(),
+                                           std::vector<float>{1, 1, 1, 4, 1, 1, 1, 4, 7}.data(), 3, 1);
+  EXPECT_DOUBLE_EQ(a.error_sq, 0.25);
+  EXPECT_DOUBLE_EQ(b.spread_sq, 36.0);
+  const ErrorMetrics c = combine(a, b);
+  EXPECT_NEAR(c.kg, 100.0 * std::sqrt(9.25 / 38.0), 1e-12);
+  EXPECT_DOUBLE_EQ(c.rmse, std::sqrt(9.25 / 5.0));
+  EXPECT_DOUBLE_EQ(c.max_abs, 1.0);
+  EXPECT_DOUBLE_EQ(c.vertex_frames, 5.0);
+  // Combining with an empty result changes nothing.
+  EXPECT_DOUBLE_EQ(combine(ErrorMetrics{}, a).kg, a.kg);
+}
+
+}  // namespace
+}  // namespace strata
