@@ -1,0 +1,243 @@
+// Writing: repacking the buffers, embedding or copying external images, GLB/.gltf output via a
+// temporary file that is renamed when complete.
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "gltf/accessor.h"
+#include "gltf/document.h"
+#include "gltf/internal.h"
+#include "gltf/json_util.h"
+
+namespace strata::gltf {
+
+using detail::array_size;
+using detail::split_path;
+using detail::walk;
+using detail::member;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& default_buffer_view_paths() {
+  static const std::vector<std::string> paths = {
+      "/accessors/*/bufferView",
+      "/accessors/*/sparse/indices/bufferView",
+      "/accessors/*/sparse/values/bufferView",
+      "/images/*/bufferView",
+      "/meshes/*/primitives/*/extensions/KHR_draco_mesh_compression/bufferView",
+      "/meshes/*/primitives/*/extensions/STRATA_morph_compression/bufferView",
+      "/meshes/*/primitives/*/extensions/STRATA_morph_compression/bufferViews",
+  };
+  return paths;
+}
+
+namespace {
+
+std::vector<std::vector<std::string>> all_paths(const WriteOptions& options) {
+  std::vector<std::vector<std::string>> out;
+  for (const std::string& p : default_buffer_view_paths()) out.push_back(split_path(p));
+  for (const std::string& p : options.buffer_view_paths) out.push_back(split_path(p));
+  return out;
+}
+
+std::string lower_extension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+std::string mime_of(const std::string& uri) {
+  std::string e = lower_extension(uri);
+  if (e == ".png") return "image/png";
+  if (e == ".jpg" || e == ".jpeg") return "image/jpeg";
+  if (e == ".webp") return "image/webp";
+  if (e == ".ktx2") return "image/ktx2";
+  return "";
+}
+
+bool is_external_uri(const json& image) {
+  const json* uri = member(image, "uri");
+  return uri && uri->is_string() && uri->get<std::string>().compare(0, 5, "data:") != 0;
+}
+
+// GLB output: external images go into the binary chunk, so the file stands alone.
+void embed_images(Document& doc) {
+  size_t n = array_size(doc.json, "images", doc.name);
+  for (size_t i = 0; i < n; ++i) {
+    json& image = doc.json["images"][i];
+    if (!is_external_uri(image)) continue;
+    std::string uri = image["uri"].get<std::string>();
+    std::string mime = mime_of(uri);
+    if (mime.empty()) continue;  // unknown type: copied beside the file instead (copy_images)
+    std::vector<uint8_t> bytes = detail::read_file(detail::join_path(doc.base_dir, detail::uri_decode(uri)),
+                                                   doc.name + ": images[" + std::to_string(i) + "]");
+    require(!bytes.empty(), doc.name + ": images[" + std::to_string(i) + "]: empty image file");
+    int view = add_buffer_view(doc, bytes.data(), bytes.size(), 0);
+    image.erase("uri");
+    image["bufferView"] = view;
+    image["mimeType"] = mime;
+  }
+}
+
+// .gltf output in another directory: copy the external images it still references.
+void copy_images(const Document& doc, const std::string& out_dir) {
+  size_t n = array_size(doc.json, "images", doc.name);
+  fs::path from = doc.base_dir.empty() ? fs::path(".") : fs::path(doc.base_dir);
+  fs::path to = out_dir.empty() ? fs::path(".") : fs::path(out_dir);
+  std::error_code ec;
+  if (fs::equivalent(from, to, ec)) return;
+  for (size_t i = 0; i < n; ++i) {
+    const json& image = doc.json["images"][i];
+    if (!is_external_uri(image)) continue;
+    fs::path relative = detail::uri_decode(image["uri"].get<std::string>());
+    require(relative.is_relative(), doc.name + ": images[" + std::to_string(i) + "]: absolute image URI");
+    for (const auto& part : relative)
+      require(part != "..", doc.name + ": images[" + std::to_string(i) + "]: image URI leaves its directory");
+    fs::path target = to / relative;
+    fs::create_directories(target.parent_path(), ec);
+    fs::copy_file(from / relative, target, fs::copy_options::overwrite_existing, ec);
+    require(!ec, doc.name + ": cannot copy image " + (from / relative).string() + ": " + ec.message());
+  }
+}
+
+void write_bytes(const std::string& path, const std::vector<const std::vector<uint8_t>*>& parts) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  require(bool(out), "cannot create " + path);
+  for (const auto* part : parts)
+    if (!part->empty()) out.write(reinterpret_cast<const char*>(part->data()), std::streamsize(part->size()));
+  out.close();
+  require(bool(out), "cannot write " + path + " (disk full?)");
+}
+
+void put_u32(std::vector<uint8_t>& out, uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
+}
+
+// A temporary name beside the target, so the final rename stays on one file system.
+std::string temporary_name(const std::string& path) { return path + ".strata-tmp"; }
+
+}  // namespace
+
+Document repack(const Document& document, const WriteOptions& options) {
+  Document doc = document;
+  json& root = doc.json;
+  size_t views = array_size(root, "bufferViews", doc.name);
+  auto paths = all_paths(options);
+  std::vector<bool> used(views, false);
+  for (const auto& parts : paths)
+    walk(root, parts, 0, [&](json& value) {
+      require(detail::is_index(value) && value.get<uint64_t>() < views,
+              doc.name + ": reference to bufferView " + value.dump() + " out of range");
+      used[value.get<size_t>()] = true;
+    });
+  detail::check_buffer_views(doc);
+
+  std::vector<uint8_t> packed;
+  std::vector<int64_t> renumber(views, -1);
+  json new_views = json::array();
+  for (size_t i = 0; i < views; ++i) {
+    if (!used[i]) continue;
+    json view = root["bufferViews"][i];
+    size_t buffer = view["buffer"].get<size_t>();
+    size_t offset = view.contains("byteOffset") ? view["byteOffset"].get<size_t>() : 0;
+    size_t length = view["byteLength"].get<size_t>();
+    // 4-byte alignment satisfies every component type and any byteStride (a multiple of 4).
+    packed.resize((packed.size() + 3) / 4 * 4, 0);
+    view["buffer"] = 0;
+    view["byteOffset"] = packed.size();
+    const uint8_t* src = doc.buffers[buffer].data() + offset;
+    packed.insert(packed.end(), src, src + length);
+    renumber[i] = int64_t(new_views.size());
+    new_views.push_back(view);
+  }
+  for (const auto& parts : paths) walk(root, parts, 0, [&](json& value) { value = renumber[value.get<size_t>()]; });
+
+  doc.buffers.clear();
+  if (new_views.empty()) {
+    root.erase("bufferViews");
+    root.erase("buffers");
+  } else {
+    root["bufferViews"] = new_views;
+    json buffer = {{"byteLength", packed.size()}};
+    root["buffers"] = json::array({buffer});
+    doc.buffers.push_back(std::move(packed));
+  }
+  return doc;
+}
+
+void write_document(const Document& document, const std::string& path, const WriteOptions& options) {
+  std::string ext = lower_extension(path);
+  require(ext == ".glb" || ext == ".gltf", path + ": output must end in .glb or .gltf");
+  bool glb = ext == ".glb";
+  Document doc = document;
+  if (glb) embed_images(doc);
+  doc = repack(doc, options);
+  fs::path out_path(path);
+  std::string out_dir = out_path.parent_path().string();
+  std::vector<std::string> temporaries;
+  auto cleanup = [&] {
+    std::error_code ec;
+    for (const auto& t : temporaries) fs::remove(t, ec);
+  };
+  try {
+    if (glb) {
+      std::string text = doc.json.dump();
+      std::vector<uint8_t> json_chunk(text.begin(), text.end());
+      json_chunk.resize((json_chunk.size() + 3) / 4 * 4, ' ');
+      std::vector<uint8_t> bin = doc.buffers.empty() ? std::vector<uint8_t>() : doc.buffers[0];
+      bin.resize((bin.size() + 3) / 4 * 4, 0);
+      uint64_t total = 12 + 8 + uint64_t(json_chunk.size()) + (bin.empty() ? 0 : 8 + uint64_t(bin.size()));
+      require(total <= 0xffffffffu, path + ": " + std::to_string(total) +
+                                        " bytes is over the 4 GiB GLB limit; write .gltf instead");
+      std::vector<uint8_t> header;
+      put_u32(header, 0x46546C67);
+      put_u32(header, 2);
+      put_u32(header, uint32_t(total));
+      put_u32(header, uint32_t(json_chunk.size()));
+      put_u32(header, 0x4E4F534A);
+      std::vector<uint8_t> bin_header;
+      if (!bin.empty()) {
+        put_u32(bin_header, uint32_t(bin.size()));
+        put_u32(bin_header, 0x004E4942);
+      }
+      temporaries.push_back(temporary_name(path));
+      write_bytes(temporaries.back(), {&header, &json_chunk, &bin_header, &bin});
+      fs::rename(temporaries.back(), path);
+    } else {
+      copy_images(doc, out_dir);
+      std::string bin_path;
+      if (!doc.buffers.empty()) {
+        if (options.embed_buffers) {
+          doc.json["buffers"][0]["uri"] = "data:application/octet-stream;base64," +
+                                          detail::base64_encode(doc.buffers[0].data(), doc.buffers[0].size());
+        } else {
+          std::string bin_name = out_path.stem().string() + ".bin";
+          bin_path = (out_path.parent_path() / bin_name).string();
+          doc.json["buffers"][0]["uri"] = bin_name;
+          temporaries.push_back(temporary_name(bin_path));
+          write_bytes(temporaries.back(), {&doc.buffers[0]});
+        }
+      }
+      std::string text = doc.json.dump(1);
+      std::vector<uint8_t> bytes(text.begin(), text.end());
+      bytes.push_back('\n');
+      temporaries.push_back(temporary_name(path));
+      write_bytes(temporaries.back(), {&bytes});
+      if (!bin_path.empty()) fs::rename(temporaries[0], bin_path);
+      fs::rename(temporaries.back(), path);
+    }
+  } catch (const fs::filesystem_error& e) {
+    cleanup();
+    throw Error(path + ": " + e.what());
+  } catch (...) {
+    cleanup();
+    throw;
+  }
+}
+
+}  // namespace strata::gltf
