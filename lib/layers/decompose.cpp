@@ -26,6 +26,7 @@
 // per-patch work bounded by the valences of at most 6 ring vertices), and each round removes a
 // constant fraction of the vertices on typical meshes.
 #include <algorithm>
+#include <memory>
 #include <string>
 
 #include "common/error.h"
@@ -60,9 +61,12 @@ class Decomposer {
         valence_(vertex_count),
         queue_(vertex_count),
         stamp_(vertex_count, kNone),
+        neighbour_begin_(vertex_count),
+        neighbour_end_(vertex_count),
         ring_stamp_(vertex_count, kNone),
         ring_position_(vertex_count),
-        new_head_(vertex_count) {}
+        new_head_(vertex_count),
+        edge_head_(vertex_count) {}
 
   void run_round(const std::vector<uint32_t>& tris, RoundResult& out);
 
@@ -84,8 +88,16 @@ class Decomposer {
   std::vector<uint8_t> visited_;
   std::vector<uint32_t> valence_;
   std::vector<uint32_t> queue_;
-  std::vector<uint32_t> stamp_;  // neighbour dedupe: stamp_[u] == v while gathering v's ring
-  std::vector<uint32_t> neighbours_;
+  // Distinct 1-ring neighbours of every vertex at the start of the round, gathered by the conquest
+  // (deduped with stamp_ == pop serial): neighbours_[neighbour_begin_[v] .. neighbour_end_[v]).
+  std::vector<uint32_t> stamp_;
+  uint32_t pop_serial_ = 0;
+  std::vector<uint32_t> neighbour_begin_;
+  std::vector<uint32_t> neighbour_end_;
+  // Uninitialised on purpose: only the used part is touched (first touches of fresh memory are
+  // a large part of the cost on big meshes).
+  std::unique_ptr<uint32_t[]> neighbours_;
+  size_t neighbours_capacity_ = 0;
   std::vector<uint8_t> tagged_;  // per triangle: belongs to a conquered patch of this round
   std::vector<uint8_t> dead_;    // per triangle: removed this round
   std::vector<Patch> patches_;
@@ -97,6 +109,10 @@ class Decomposer {
   std::vector<uint32_t> new_head_;
   std::vector<uint32_t> new_next_;
   std::vector<uint32_t> new_tris_;
+  // Edges created this round, linked per vertex: (other end, next entry).
+  std::vector<uint32_t> edge_head_;
+  std::vector<uint32_t> edge_other_;
+  std::vector<uint32_t> edge_next_;
   std::vector<uint32_t> replacement_;  // per old triangle: first new triangle emitted in its place
   std::vector<uint32_t> replacement_count_;
 };
@@ -168,26 +184,31 @@ bool Decomposer::remove_patch(const std::vector<uint32_t>& tris, const Patch& pa
     ring_position_[patch.ring[i]] = uint8_t(i);
     hole.valence[i] = int(valence_[patch.ring[i]]);
   }
-  // Which ring vertices are already joined: look at every live triangle of every ring vertex,
-  // except the patch's own (they contain v).
-  auto look = [&](int i, const uint32_t* t) {
-    for (int c = 0; c < 3; ++c) {
-      uint32_t u = t[c];
-      if (ring_stamp_[u] == serial) hole.adjacent[i] |= uint8_t(1u << ring_position_[u]);
-    }
-    if (d == 3 && i == 0 && ring_stamp_[t[0]] == serial && ring_stamp_[t[1]] == serial && ring_stamp_[t[2]] == serial)
-      hole.ring_triangle_exists = true;
-  };
+  // Which ring vertices are already joined. Edges between ring vertices never disappear during a
+  // round (only edges at centres do, and no centre is on another patch's ring), so the round-start
+  // neighbours plus the edges earlier patches created are exactly the current edges.
   for (int i = 0; i < d; ++i) {
     uint32_t r = patch.ring[i];
-    for (const uint32_t* f = vf_.begin(r); f != vf_.end(r); ++f) {
-      if (dead_[*f]) continue;
-      const uint32_t* t = &tris[3 * size_t(*f)];
-      if (t[0] == v || t[1] == v || t[2] == v) continue;
-      look(i, t);
+    for (uint32_t k = neighbour_begin_[r]; k < neighbour_end_[r]; ++k) {
+      uint32_t u = neighbours_[k];
+      if (ring_stamp_[u] == serial) hole.adjacent[i] |= uint8_t(1u << ring_position_[u]);
     }
+    for (uint32_t e = edge_head_[r]; e != kNone; e = edge_next_[e]) {
+      uint32_t u = edge_other_[e];
+      if (ring_stamp_[u] == serial) hole.adjacent[i] |= uint8_t(1u << ring_position_[u]);
+    }
+  }
+  // Interior valence 3: the hole's only candidate is the triangle r_0 r_1 r_2 itself, whose edges
+  // all exist; it must not exist as a triangle already (live, or made earlier this round).
+  if (d == 3 && patch.closed) {
+    auto on_ring = [&](const uint32_t* t) {
+      return ring_stamp_[t[0]] == serial && ring_stamp_[t[1]] == serial && ring_stamp_[t[2]] == serial;
+    };
+    uint32_t r = patch.ring[0];
+    for (const uint32_t* f = vf_.begin(r); f != vf_.end(r); ++f)
+      if (!dead_[*f] && on_ring(&tris[3 * size_t(*f)])) hole.ring_triangle_exists = true;
     for (uint32_t corner = new_head_[r]; corner != kNone; corner = new_next_[corner])
-      look(i, &new_tris_[3 * size_t(corner / 3)]);
+      if (on_ring(&new_tris_[3 * size_t(corner / 3)])) hole.ring_triangle_exists = true;
   }
   int choice = choose_retriangulation(hole);
   if (choice < 0) return false;
@@ -202,6 +223,15 @@ bool Decomposer::remove_patch(const std::vector<uint32_t>& tris, const Patch& pa
       new_next_.push_back(new_head_[u]);
       new_head_[u] = 3 * id + uint32_t(c);
     }
+  }
+  for (int j = 0; j < t.new_edge_count; ++j) {
+    uint32_t a = patch.ring[t.new_edges[j][0]], b = patch.ring[t.new_edges[j][1]];
+    edge_other_.push_back(b);
+    edge_next_.push_back(edge_head_[a]);
+    edge_head_[a] = uint32_t(edge_other_.size() - 1);
+    edge_other_.push_back(a);
+    edge_next_.push_back(edge_head_[b]);
+    edge_head_[b] = uint32_t(edge_other_.size() - 1);
   }
   for (int i = 0; i < d; ++i) valence_[patch.ring[i]] = uint32_t(hole.valence[i] + t.valence_change[i]);
   valence_[v] = 0;
@@ -219,6 +249,12 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
   std::fill(visited_.begin(), visited_.end(), 0);
   tagged_.assign(n, 0);
   patches_.clear();
+  // Two neighbour entries per triangle corner at most.
+  if (neighbours_capacity_ < 6 * n) {
+    neighbours_capacity_ = 6 * n;
+    neighbours_.reset(new uint32_t[neighbours_capacity_]);
+  }
+  uint32_t used = 0;
 
   // 1. Conquest.
   for (uint32_t seed = 0; seed < vertex_count_; ++seed) {
@@ -228,18 +264,21 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
     queue_[tail++] = seed;
     while (head < tail) {
       uint32_t v = queue_[head++];
-      neighbours_.clear();
+      uint32_t* nb = neighbours_.get() + used;
+      uint32_t count = 0;
+      const uint32_t serial = pop_serial_++;
       for (const uint32_t* f = vf_.begin(v); f != vf_.end(v); ++f) {
         const uint32_t* t = &tris[3 * size_t(*f)];
         for (int c = 0; c < 3; ++c)
-          if (t[c] != v && stamp_[t[c]] != v) {
-            stamp_[t[c]] = v;
-            neighbours_.push_back(t[c]);
+          if (t[c] != v && stamp_[t[c]] != serial) {
+            stamp_[t[c]] = serial;
+            nb[count++] = t[c];
           }
       }
-      // Reset the stamps so that v can stamp again in the next round.
-      for (uint32_t u : neighbours_) stamp_[u] = kNone;
-      valence_[v] = uint32_t(neighbours_.size());
+      neighbour_begin_[v] = used;
+      neighbour_end_[v] = used + count;
+      used += count;
+      valence_[v] = count;
 
       if (valence_[v] >= uint32_t(kMinPatchDegree) && valence_[v] <= uint32_t(kMaxPatchDegree)) {
         bool free = true;
@@ -253,16 +292,16 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
 
       // Ascending order makes the walk independent of the triangle order. Insertion sort: the
       // lists are short (valence).
-      for (size_t i = 1; i < neighbours_.size(); ++i) {
-        uint32_t x = neighbours_[i];
-        size_t j = i;
-        for (; j > 0 && neighbours_[j - 1] > x; --j) neighbours_[j] = neighbours_[j - 1];
-        neighbours_[j] = x;
+      for (uint32_t i = 1; i < count; ++i) {
+        uint32_t x = nb[i];
+        uint32_t j = i;
+        for (; j > 0 && nb[j - 1] > x; --j) nb[j] = nb[j - 1];
+        nb[j] = x;
       }
-      for (uint32_t u : neighbours_)
-        if (!visited_[u]) {
-          visited_[u] = 1;
-          queue_[tail++] = u;
+      for (uint32_t i = 0; i < count; ++i)
+        if (!visited_[nb[i]]) {
+          visited_[nb[i]] = 1;
+          queue_[tail++] = nb[i];
         }
     }
   }
@@ -272,8 +311,11 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
   replacement_.assign(n, kNone);
   replacement_count_.assign(n, 0);
   std::fill(new_head_.begin(), new_head_.end(), kNone);
+  std::fill(edge_head_.begin(), edge_head_.end(), kNone);
   new_next_.clear();
   new_tris_.clear();
+  edge_other_.clear();
+  edge_next_.clear();
   out.removed.clear();
   out.ring_size.clear();
   out.rings.clear();
@@ -285,15 +327,20 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
     for (int i = 0; i < kMaxPatchDegree; ++i) out.rings.push_back(i < patch.degree ? patch.ring[i] : kNone);
   }
 
-  out.triangles.clear();
-  out.triangles.reserve(tris.size());
+  // Removing a centre of d triangles adds at most d - 2, so the list only shrinks.
+  out.triangles.resize(tris.size());
+  uint32_t* w = out.triangles.data();
   for (size_t f = 0; f < n; ++f) {
-    if (!dead_[f]) out.triangles.insert(out.triangles.end(), &tris[3 * f], &tris[3 * f] + 3);
+    if (!dead_[f]) {
+      w[0] = tris[3 * f], w[1] = tris[3 * f + 1], w[2] = tris[3 * f + 2];
+      w += 3;
+    }
     if (replacement_[f] != kNone) {
       const uint32_t* t = &new_tris_[3 * size_t(replacement_[f])];
-      out.triangles.insert(out.triangles.end(), t, t + 3 * size_t(replacement_count_[f]));
+      for (uint32_t k = 0; k < 3 * replacement_count_[f]; ++k) *w++ = t[k];
     }
   }
+  out.triangles.resize(size_t(w - out.triangles.data()));
 }
 
 }  // namespace
