@@ -1,5 +1,5 @@
 // Binary adaptive range coder (LZMA "rc" style): 32-bit range, 64-bit low with carry propagation,
-// 12-bit adaptive bit probabilities and equiprobable "direct" bits.
+// 15-bit adaptive bit probabilities and equiprobable "direct" bits.
 //
 // This is part of the frozen bitstream; spec/bitstream-entropy.md describes it byte for byte and
 // any change here must change the spec (and the golden bytes test) with it.
@@ -21,15 +21,18 @@
 
 namespace strata {
 
-// Probability precision and adaptation rate of every adaptive bit (see the spec for why 12 / 4).
-constexpr int kProbBits = 12;
-constexpr uint32_t kProbOne = 1u << kProbBits;  // 4096
-constexpr int kAdaptShift = 4;
+// Probability precision and adaptation rate of every adaptive bit (the spec gives the
+// measurements behind 15 / 5: 15 bits lets nearly-always-zero flags cost ~0.0014 bit instead of
+// ~0.011 at 12 bits, at no cost elsewhere; shift 5 beat 4 everywhere and learns fast enough for
+// short chunks).
+constexpr int kProbBits = 15;
+constexpr uint32_t kProbOne = 1u << kProbBits;  // 32768
+constexpr int kAdaptShift = 5;
 // Largest count accepted by encode_direct / decode_direct.
 constexpr int kMaxDirectBits = 32;
 
-// An adaptive binary model: p is the probability of a 0 bit in units of 1/4096.
-// Invariant: 0 < p < 4096 (the update rule keeps it in [15, 4081]).
+// An adaptive binary model: p is the probability of a 0 bit in units of 1/32768.
+// Invariant: the update rule keeps p in [31, 32737], so both bits always have a nonzero range.
 struct BitModel {
   uint16_t p = kProbOne / 2;
 
@@ -70,7 +73,7 @@ class RangeEncoder {
   std::vector<uint8_t> finish();
 
   // Bytes the stream holds so far (written plus pending); finish() adds at most 4 more.
-  size_t bytes_so_far() const { return out_.size() + cache_size_; }
+  size_t bytes_so_far() const { return out_.size() + size_t(cache_size_) - (first_ ? 1 : 0); }
 
  private:
   static constexpr uint32_t kTop = 1u << 24;
@@ -126,6 +129,8 @@ class RangeDecoder {
     return 0;
   }
   void normalize() {
+    // A valid stream keeps code < range; shifting would lose the evidence, so record it here.
+    corrupt_ |= code_ >= range_;
     do {
       range_ <<= 8;
       code_ = (code_ << 8) | next_byte();
