@@ -53,6 +53,7 @@ struct SequenceDecoder::State {
   std::vector<int32_t> slot_of;      // per frame: slot holding it, or -1
   std::vector<uint8_t> emitted;      // per frame
   std::vector<std::vector<int32_t>> slots;
+  std::vector<LocalFrameCache> slot_local;  // local-frame memo of each slot's frame
   std::vector<int32_t> free_slots;
   std::vector<uint32_t> live;        // frames held in slots
   std::vector<LayerDecoder> decoders;
@@ -75,6 +76,7 @@ struct SequenceDecoder::State {
       return s;
     }
     slots.emplace_back(size_t(header.vertex_count) * 3, 0);
+    slot_local.emplace_back();
     return int32_t(slots.size() - 1);
   }
 
@@ -84,8 +86,14 @@ struct SequenceDecoder::State {
     const int32_t slot = take_slot();
     slot_of[cf.frame] = slot;
     live.push_back(cf.frame);
-    FrameRefs f{slots[size_t(slot)].data(), cf.past >= 0 ? slots[size_t(slot_of[size_t(cf.past)])].data() : nullptr,
-                cf.future >= 0 ? slots[size_t(slot_of[size_t(cf.future)])].data() : nullptr};
+    const bool memo = header.predictor != PredictorMode::linear;
+    if (memo) slot_local[size_t(slot)].reset(header.vertex_count);
+    auto data = [&](int32_t frame) {
+      if (frame < 0) return FrameData{};
+      const size_t s = size_t(slot_of[size_t(frame)]);
+      return FrameData{slots[s].data(), memo ? &slot_local[s] : nullptr};
+    };
+    FrameRefs f{slots[size_t(slot)].data(), memo ? &slot_local[size_t(slot)] : nullptr, data(cf.past), data(cf.future)};
     DecoderIo io{decoders};
     code_frame(*layers, header.predictor, cf, f, max_layer, magnitude.data(), io);
     for (uint32_t l = 0; l < max_layer; ++l)

@@ -1,5 +1,6 @@
 // The encoder: quantizes all frames to the grid, then runs the shared traversal with an Io that
 // writes residuals, one range coder per (segment, layer).
+#include <map>
 #include <string>
 #include <thread>
 
@@ -49,11 +50,26 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
   std::vector<LayerEncoder> enc(h.layer_count);
   EncoderIo io{enc};
   std::vector<uint32_t> magnitude(h.vertex_count, 0);
+  // Local-frame memos of the frames still referenced, freed after their last use.
+  std::map<uint32_t, LocalFrameCache> local;
+  std::map<uint32_t, size_t> last_use;
+  for (size_t i = begin; i < end; ++i) {
+    last_use[order[i].frame] = i;
+    if (order[i].past >= 0) last_use[uint32_t(order[i].past)] = i;
+    if (order[i].future >= 0) last_use[uint32_t(order[i].future)] = i;
+  }
+  const bool memo = h.predictor != PredictorMode::linear;
+  auto data = [&](int32_t frame) {
+    if (frame < 0) return FrameData{};
+    return FrameData{grid.data() + size_t(frame) * frame_size, memo ? &local[uint32_t(frame)] : nullptr};
+  };
   for (size_t i = begin; i < end; ++i) {
     const CodedFrame& cf = order[i];
-    FrameRefs f{grid.data() + cf.frame * frame_size, cf.past >= 0 ? grid.data() + size_t(cf.past) * frame_size : nullptr,
-                cf.future >= 0 ? grid.data() + size_t(cf.future) * frame_size : nullptr};
+    if (memo) local[cf.frame].reset(h.vertex_count);
+    FrameRefs f{grid.data() + cf.frame * frame_size, memo ? &local[cf.frame] : nullptr, data(cf.past), data(cf.future)};
     code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), io);
+    for (int32_t used : {int32_t(cf.frame), cf.past, cf.future})
+      if (used >= 0 && last_use[uint32_t(used)] == i) local.erase(uint32_t(used));
   }
   std::vector<std::vector<uint8_t>> out;
   for (auto& e : enc) out.push_back(e.rc.finish());

@@ -6,93 +6,103 @@ namespace strata {
 
 namespace {
 
-struct Vec3 {
-  double x, y, z;
-};
-inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Vec3 operator*(Vec3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-inline double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline Vec3 cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-
-inline Vec3 at(GridFrame f, uint32_t v) {
-  const int32_t* p = f + size_t(v) * 3;
-  return {double(p[0]), double(p[1]), double(p[2])};
-}
-
-// Sum of N's grid positions, exact in int64 (|coordinate| < 2^31, count < 2^32).
-inline void ring_sum(GridFrame f, Neighbourhood n, int64_t s[3]) {
-  s[0] = s[1] = s[2] = 0;
+// Sum of N's grid positions, exact in int64 (|coordinate| <= 2^30, count < 2^32).
+inline void ring_sum(const int32_t* f, Neighbourhood n, int64_t s[3]) {
+  int64_t x = 0, y = 0, z = 0;
   for (uint32_t i = 0; i < n.count; ++i) {
     const int32_t* p = f + size_t(n.vertices[i]) * 3;
-    s[0] += p[0];
-    s[1] += p[1];
-    s[2] += p[2];
+    x += p[0];
+    y += p[1];
+    z += p[2];
   }
+  s[0] = x;
+  s[1] = y;
+  s[2] = z;
 }
 
-// Orthonormal local frame of the ring around its mean m. Returns false when degenerate.
-bool local_frame(GridFrame f, Neighbourhood n, Vec3 m, Vec3& x, Vec3& y, Vec3& z) {
-  // Ring normal by Newell's method: the sum of the cross products of consecutive ring offsets.
-  // For a ring that is close to planar this is the normal of its least-squares plane, and it
-  // uses the ring order (counter-clockwise) so the normal points to the outside.
-  Vec3 normal{0, 0, 0};
-  double spread = 0;
-  Vec3 prev = at(f, n.vertices[n.count - 1]) - m;
-  for (uint32_t i = 0; i < n.count; ++i) {
-    Vec3 q = at(f, n.vertices[i]) - m;
-    normal = normal + cross(prev, q);
-    spread = spread + dot(q, q);
-    prev = q;
-  }
-  const double nn = dot(normal, normal);
-  // Degenerate: ring (nearly) collinear or collapsed. Scale-free test: |normal| is an area,
-  // spread a squared length.
-  if (!(nn > 1e-12 * spread * spread) || spread == 0) return false;
-  z = normal * (1.0 / std::sqrt(nn));
-  Vec3 q0 = at(f, n.vertices[0]) - m;
-  Vec3 t = q0 - z * dot(q0, z);
-  const double tt = dot(t, t);
-  if (!(tt > 1e-12 * spread)) return false;
-  x = t * (1.0 / std::sqrt(tt));
-  y = cross(z, x);
-  return true;
+// One direction of the linear predictor, unrounded: p_ref(v) + (S_cur - S_ref) / n.
+inline void linear_unrounded(const int32_t* ref, uint32_t v, Neighbourhood n, const int64_t* sc, const int64_t* sr,
+                             double out[3]) {
+  const int32_t* p = ref + size_t(v) * 3;
+  for (int a = 0; a < 3; ++a)
+    out[a] = n.count == 0 ? double(p[a]) : double(p[a]) + double(sc[a] - sr[a]) / double(n.count);
 }
 
-bool patch_unrounded(GridFrame cur, GridFrame ref, uint32_t v, Neighbourhood n, Vec3& out) {
+inline const LocalFrame* local_frame_of(FrameData f, uint32_t v, Neighbourhood n, LocalFrame& scratch) {
+  if (f.local) return f.local->get(v, [&](LocalFrame& out) { return compute_local_frame(f.grid, n, out); });
+  return compute_local_frame(f.grid, n, scratch) ? &scratch : nullptr;
+}
+
+// One direction of the patch predictor, unrounded. False when it must fall back to linear.
+inline bool patch_unrounded(FrameData cur, FrameData ref, uint32_t v, Neighbourhood n, const int64_t* sc,
+                            const int64_t* sr, double out[3]) {
   if (n.count < 3) return false;
-  int64_t sc[3], sr[3];
-  ring_sum(cur, n, sc);
-  ring_sum(ref, n, sr);
+  LocalFrame scratch_c, scratch_r;
+  const LocalFrame* c = local_frame_of(cur, v, n, scratch_c);
+  if (!c) return false;
+  const LocalFrame* r = local_frame_of(ref, v, n, scratch_r);
+  if (!r) return false;
   const double inv = 1.0 / double(n.count);
-  const Vec3 mc{double(sc[0]) * inv, double(sc[1]) * inv, double(sc[2]) * inv};
-  const Vec3 mr{double(sr[0]) * inv, double(sr[1]) * inv, double(sr[2]) * inv};
-  Vec3 xc, yc, zc, xr, yr, zr;
-  if (!local_frame(cur, n, mc, xc, yc, zc) || !local_frame(ref, n, mr, xr, yr, zr)) return false;
-  const Vec3 o = at(ref, v) - mr;
-  const double a = dot(o, xr), b = dot(o, yr), c = dot(o, zr);
-  out = mc + xc * a + yc * b + zc * c;
+  const int32_t* p = ref.grid + size_t(v) * 3;
+  const double o[3] = {double(p[0]) - double(sr[0]) * inv, double(p[1]) - double(sr[1]) * inv,
+                       double(p[2]) - double(sr[2]) * inv};
+  const double a = o[0] * r->x[0] + o[1] * r->x[1] + o[2] * r->x[2];
+  const double b = o[0] * r->y[0] + o[1] * r->y[1] + o[2] * r->y[2];
+  const double d = o[0] * r->z[0] + o[1] * r->z[1] + o[2] * r->z[2];
+  for (int k = 0; k < 3; ++k) out[k] = double(sc[k]) * inv + a * c->x[k] + b * c->y[k] + d * c->z[k];
   return true;
-}
-
-// Linear prediction as an exact rational: p_ref(v) + (S_cur - S_ref) / n.
-inline double linear_unrounded(GridFrame cur, GridFrame ref, uint32_t v, Neighbourhood n, int axis,
-                               const int64_t* sc, const int64_t* sr) {
-  const double base = double(ref[size_t(v) * 3 + axis]);
-  if (n.count == 0) return base;
-  return base + double(sc[axis] - sr[axis]) / double(n.count);
 }
 
 }  // namespace
 
-int32_t round_to_grid(double x) {
-  double r = std::floor(x + 0.5);
-  if (!(r > -kGridLimit)) return -kGridLimit;  // also NaN (cannot happen from finite grid input)
-  if (r > kGridLimit) return kGridLimit;
-  return int32_t(r);
+bool compute_local_frame(const int32_t* grid, Neighbourhood n, LocalFrame& out) {
+  if (n.count < 3) return false;
+  int64_t s[3];
+  ring_sum(grid, n, s);
+  const double inv = 1.0 / double(n.count);
+  const double m[3] = {double(s[0]) * inv, double(s[1]) * inv, double(s[2]) * inv};
+  // Newell's method: the sum of cross products of consecutive ring offsets. For a ring close to a
+  // plane this is the normal of its least-squares plane, and the counter-clockwise ring order
+  // makes it point outwards.
+  double nx = 0, ny = 0, nz = 0, spread = 0;
+  const int32_t* last = grid + size_t(n.vertices[n.count - 1]) * 3;
+  double px = double(last[0]) - m[0], py = double(last[1]) - m[1], pz = double(last[2]) - m[2];
+  for (uint32_t i = 0; i < n.count; ++i) {
+    const int32_t* q = grid + size_t(n.vertices[i]) * 3;
+    const double qx = double(q[0]) - m[0], qy = double(q[1]) - m[1], qz = double(q[2]) - m[2];
+    nx += py * qz - pz * qy;
+    ny += pz * qx - px * qz;
+    nz += px * qy - py * qx;
+    spread += qx * qx + qy * qy + qz * qz;
+    px = qx;
+    py = qy;
+    pz = qz;
+  }
+  const double nn = nx * nx + ny * ny + nz * nz;
+  // Degenerate when the ring is (nearly) collinear or collapsed. Scale-free: nn is an area
+  // squared, spread a length squared.
+  if (!(nn > 1e-12 * spread * spread)) return false;
+  const double inv_n = 1.0 / std::sqrt(nn);
+  out.z[0] = nx * inv_n;
+  out.z[1] = ny * inv_n;
+  out.z[2] = nz * inv_n;
+  const int32_t* f = grid + size_t(n.vertices[0]) * 3;
+  const double fx = double(f[0]) - m[0], fy = double(f[1]) - m[1], fz = double(f[2]) - m[2];
+  const double along = fx * out.z[0] + fy * out.z[1] + fz * out.z[2];
+  const double tx = fx - along * out.z[0], ty = fy - along * out.z[1], tz = fz - along * out.z[2];
+  const double tt = tx * tx + ty * ty + tz * tz;
+  if (!(tt > 1e-12 * spread)) return false;
+  const double inv_t = 1.0 / std::sqrt(tt);
+  out.x[0] = tx * inv_t;
+  out.x[1] = ty * inv_t;
+  out.x[2] = tz * inv_t;
+  out.y[0] = out.z[1] * out.x[2] - out.z[2] * out.x[1];
+  out.y[1] = out.z[2] * out.x[0] - out.z[0] * out.x[2];
+  out.y[2] = out.z[0] * out.x[1] - out.z[1] * out.x[0];
+  return true;
 }
 
-void predict_intra(GridFrame cur, Neighbourhood n, int32_t out[3]) {
+void predict_intra(const int32_t* cur, Neighbourhood n, int32_t out[3]) {
   if (n.count == 0) {
     out[0] = out[1] = out[2] = 0;
     return;
@@ -102,68 +112,46 @@ void predict_intra(GridFrame cur, Neighbourhood n, int32_t out[3]) {
   for (int a = 0; a < 3; ++a) out[a] = round_to_grid(double(s[a]) / double(n.count));
 }
 
-void predict_linear(GridFrame cur, GridFrame ref, uint32_t v, Neighbourhood n, int32_t out[3]) {
-  int64_t sc[3] = {0, 0, 0}, sr[3] = {0, 0, 0};
-  if (n.count) {
-    ring_sum(cur, n, sc);
-    ring_sum(ref, n, sr);
-  }
-  for (int a = 0; a < 3; ++a) out[a] = round_to_grid(linear_unrounded(cur, ref, v, n, a, sc, sr));
+void predict_linear(const int32_t* cur, const int32_t* ref, uint32_t v, Neighbourhood n, int32_t out[3]) {
+  int64_t sc[3], sr[3];
+  ring_sum(cur, n, sc);
+  ring_sum(ref, n, sr);
+  double p[3];
+  linear_unrounded(ref, v, n, sc, sr, p);
+  for (int a = 0; a < 3; ++a) out[a] = round_to_grid(p[a]);
 }
 
-bool predict_patch_unrounded(GridFrame cur, GridFrame ref, uint32_t v, Neighbourhood n, double out[3]) {
-  Vec3 p;
-  if (!patch_unrounded(cur, ref, v, n, p)) return false;
-  out[0] = p.x;
-  out[1] = p.y;
-  out[2] = p.z;
-  return true;
+void predict_linear_bi(const int32_t* cur, const int32_t* past, const int32_t* future, uint32_t v, Neighbourhood n,
+                       int32_t out[3]) {
+  int64_t sc[3], s0[3], s1[3];
+  ring_sum(cur, n, sc);
+  ring_sum(past, n, s0);
+  ring_sum(future, n, s1);
+  double p0[3], p1[3];
+  linear_unrounded(past, v, n, sc, s0, p0);
+  linear_unrounded(future, v, n, sc, s1, p1);
+  for (int a = 0; a < 3; ++a) out[a] = round_to_grid((p0[a] + p1[a]) * 0.5);
 }
 
-void predict_patch(GridFrame cur, GridFrame ref, uint32_t v, Neighbourhood n, int32_t out[3]) {
-  Vec3 p;
-  if (!patch_unrounded(cur, ref, v, n, p)) return predict_linear(cur, ref, v, n, out);
-  out[0] = round_to_grid(p.x);
-  out[1] = round_to_grid(p.y);
-  out[2] = round_to_grid(p.z);
+void predict_patch(FrameData cur, FrameData ref, uint32_t v, Neighbourhood n, int32_t out[3]) {
+  int64_t sc[3], sr[3];
+  ring_sum(cur.grid, n, sc);
+  ring_sum(ref.grid, n, sr);
+  double p[3];
+  if (!patch_unrounded(cur, ref, v, n, sc, sr, p)) linear_unrounded(ref.grid, v, n, sc, sr, p);
+  for (int a = 0; a < 3; ++a) out[a] = round_to_grid(p[a]);
 }
 
-void predict_linear_bi(GridFrame cur, GridFrame past, GridFrame future, uint32_t v, Neighbourhood n, int32_t out[3]) {
-  int64_t sc[3] = {0, 0, 0}, s0[3] = {0, 0, 0}, s1[3] = {0, 0, 0};
-  if (n.count) {
-    ring_sum(cur, n, sc);
-    ring_sum(past, n, s0);
-    ring_sum(future, n, s1);
-  }
-  for (int a = 0; a < 3; ++a) {
-    const double p0 = linear_unrounded(cur, past, v, n, a, sc, s0);
-    const double p1 = linear_unrounded(cur, future, v, n, a, sc, s1);
-    out[a] = round_to_grid((p0 + p1) * 0.5);
-  }
-}
-
-void predict_patch_bi(GridFrame cur, GridFrame past, GridFrame future, uint32_t v, Neighbourhood n, int32_t out[3]) {
-  Vec3 p0, p1;
-  const bool ok0 = patch_unrounded(cur, past, v, n, p0);
-  const bool ok1 = patch_unrounded(cur, future, v, n, p1);
-  if (!ok0 || !ok1) {
-    // Per direction fallback to linear, so one degenerate frame does not spoil the other.
-    int64_t sc[3] = {0, 0, 0}, s[3] = {0, 0, 0};
-    if (n.count) ring_sum(cur, n, sc);
-    if (!ok0) {
-      if (n.count) ring_sum(past, n, s);
-      p0 = {linear_unrounded(cur, past, v, n, 0, sc, s), linear_unrounded(cur, past, v, n, 1, sc, s),
-            linear_unrounded(cur, past, v, n, 2, sc, s)};
-    }
-    if (!ok1) {
-      if (n.count) ring_sum(future, n, s);
-      p1 = {linear_unrounded(cur, future, v, n, 0, sc, s), linear_unrounded(cur, future, v, n, 1, sc, s),
-            linear_unrounded(cur, future, v, n, 2, sc, s)};
-    }
-  }
-  out[0] = round_to_grid((p0.x + p1.x) * 0.5);
-  out[1] = round_to_grid((p0.y + p1.y) * 0.5);
-  out[2] = round_to_grid((p0.z + p1.z) * 0.5);
+void predict_patch_bi(FrameData cur, FrameData past, FrameData future, uint32_t v, Neighbourhood n, int32_t out[3]) {
+  int64_t sc[3], s0[3], s1[3];
+  ring_sum(cur.grid, n, sc);
+  ring_sum(past.grid, n, s0);
+  ring_sum(future.grid, n, s1);
+  double p0[3], p1[3];
+  // Per-direction fallback, so one degenerate reference does not spoil the other.
+  if (!patch_unrounded(cur, past, v, n, sc, s0, p0)) linear_unrounded(past.grid, v, n, sc, s0, p0);
+  if (!patch_unrounded(cur, future, v, n, sc, s1, p1)) linear_unrounded(future.grid, v, n, sc, s1, p1);
+  for (int a = 0; a < 3; ++a) out[a] = round_to_grid((p0[a] + p1[a]) * 0.5);
 }
 
 }  // namespace strata

@@ -34,12 +34,13 @@ constexpr int kPredictPatch = 2;
 constexpr int kMagnitudeClasses = 8;
 constexpr int kContextsPerLayer = 3 * (kMagnitudeClasses + 1);
 
-// The frames a coded frame reads: cur is being coded; past/future are reconstructed references
-// (null when absent).
+// The frames a coded frame reads: cur is being coded (written by the decoder); past/future are
+// reconstructed references (null grids when absent), each with the memo of its local frames.
 struct FrameRefs {
   int32_t* cur;
-  const int32_t* past;
-  const int32_t* future;
+  LocalFrameCache* cur_local;
+  FrameData past;
+  FrameData future;
 };
 
 // Activity class of a vertex: from the mean residual magnitude (|rx|+|ry|+|rz|) of its
@@ -60,12 +61,13 @@ inline int magnitude_class(const uint32_t* magnitude, Neighbourhood n) {
 
 inline void predict(int mode, const FrameRefs& f, uint32_t v, Neighbourhood n, int32_t out[3]) {
   if (mode == kPredictIntra) return predict_intra(f.cur, n, out);
-  if (f.future) {
-    if (mode == kPredictPatch) return predict_patch_bi(f.cur, f.past, f.future, v, n, out);
-    return predict_linear_bi(f.cur, f.past, f.future, v, n, out);
+  const FrameData cur{f.cur, f.cur_local};
+  if (f.future.grid) {
+    if (mode == kPredictPatch) return predict_patch_bi(cur, f.past, f.future, v, n, out);
+    return predict_linear_bi(f.cur, f.past.grid, f.future.grid, v, n, out);
   }
-  if (mode == kPredictPatch) return predict_patch(f.cur, f.past, v, n, out);
-  return predict_linear(f.cur, f.past, v, n, out);
+  if (mode == kPredictPatch) return predict_patch(cur, f.past, v, n, out);
+  return predict_linear(f.cur, f.past.grid, v, n, out);
 }
 
 // Codes the vertices of one layer of one frame with predictor `mode`. magnitude[v] receives the
