@@ -2,3 +2,8 @@ file(GLOB strata_cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/strata/*
 add_executable(strata_cli ${strata_cli_srcs})
 set_target_properties(strata_cli PROPERTIES OUTPUT_NAME strata RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(strata_cli PRIVATE strata CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Generator of the procedural animations in samples/ (not installed; see samples/README.md).
+add_executable(make_samples make_samples/make_samples.cpp)
+set_target_properties(make_samples PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(make_samples PRIVATE strata_synth strata_gltf)
