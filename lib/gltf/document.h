@@ -22,6 +22,8 @@ struct Document {
   std::string name;
   // Directory that relative URIs (external images) are resolved against; empty = current dir.
   std::string base_dir;
+  // Compression extensions decoded (and removed) on read, e.g. "KHR_draco_mesh_compression".
+  std::vector<std::string> decoded_extensions;
 };
 
 // Reads a .glb or .gltf file (detected by the GLB magic, not by the file extension).

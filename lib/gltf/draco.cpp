@@ -161,6 +161,7 @@ void decode_draco(Document& doc) {
                                            std::to_string(p) + "].extensions." + kName);
     }
   }
+  if (any) doc.decoded_extensions.push_back(kName);
   if (any || has_extension_declared(doc.json, "extensionsUsed", kName)) remove_extension_declaration(doc.json, kName);
 }
 

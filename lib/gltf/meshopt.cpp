@@ -85,6 +85,7 @@ void decode_meshopt(Document& doc) {
       remove_extension_object(buffer, kName);
     }
   }
+  if (any) doc.decoded_extensions.push_back(kName);
   if (any || has_extension_declared(root, "extensionsUsed", kName)) remove_extension_declaration(root, kName);
 }
 

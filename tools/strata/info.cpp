@@ -1,11 +1,170 @@
-// strata info: not built yet (see the issue that owns this command).
+// strata info FILE [--json]: what a glTF file holds (meshes, primitives, vertices, triangles,
+// frames, duration) and where its bytes go (JSON, each buffer, each sequence's indices, base and
+// targets). With --json: one object per line, first the file, then one per primitive.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
 #include "command.h"
+#include "common/error.h"
+#include "gltf/gltf.h"
 
 namespace strata::cli {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+struct InfoArgs {
+  std::string file;
+  bool json = false;
+};
+
+// Bytes of the bufferViews behind a set of accessors, each view counted once.
+uint64_t view_bytes(const gltf::Document& doc, const std::set<int>& accessors) {
+  std::set<int> views;
+  for (int a : accessors) {
+    gltf::AccessorInfo info = gltf::accessor_info(doc, a);
+    if (info.buffer_view >= 0) views.insert(info.buffer_view);
+    const json& acc = doc.json["accessors"][size_t(a)];
+    if (acc.contains("sparse")) {
+      const json& sp = acc["sparse"];
+      views.insert(sp["indices"]["bufferView"].get<int>());
+      views.insert(sp["values"]["bufferView"].get<int>());
+    }
+  }
+  uint64_t total = 0;
+  for (int v : views) total += doc.json["bufferViews"][size_t(v)]["byteLength"].get<uint64_t>();
+  return total;
+}
+
+// The JSON's size as stored: the GLB JSON chunk, or the whole .gltf file.
+uint64_t json_bytes(const std::string& path) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return 0;
+  unsigned char h[20] = {};
+  size_t n = std::fread(h, 1, sizeof h, f);
+  std::fclose(f);
+  if (n == 20 && h[0] == 'g' && h[1] == 'l' && h[2] == 'T' && h[3] == 'F')
+    return uint64_t(h[12]) | uint64_t(h[13]) << 8 | uint64_t(h[14]) << 16 | uint64_t(h[15]) << 24;
+  return fs::file_size(path);
+}
+
+std::string human_bytes(uint64_t b) {
+  std::ostringstream s;
+  if (b < 10000)
+    s << b << " B";
+  else if (b < 10000000)
+    s << (b + 512) / 1024 << " KiB";
+  else
+    s << (b + 524288) / 1048576 << " MiB";
+  return s.str();
+}
+
+void run(const InfoArgs& args) {
+  gltf::Document doc = gltf::read_document(args.file);
+  std::vector<gltf::SequencePrimitive> sequences = gltf::extract_sequences(doc);
+  std::map<std::pair<int, int>, const gltf::SequencePrimitive*> by_primitive;
+  for (const auto& sp : sequences) by_primitive[{sp.mesh, sp.primitive}] = &sp;
+
+  json file = {{"file", args.file}, {"bytes", fs::file_size(args.file)}, {"json_bytes", json_bytes(args.file)}};
+  json buffers = json::array();
+  if (doc.json.contains("buffers"))
+    for (size_t i = 0; i < doc.json["buffers"].size(); ++i) {
+      const json& b = doc.json["buffers"][i];
+      json entry = {{"index", i}, {"bytes", b.value("byteLength", uint64_t(0))}};
+      if (b.contains("uri") && b["uri"].is_string()) {
+        std::string uri = b["uri"].get<std::string>();
+        entry["uri"] = uri.compare(0, 5, "data:") == 0 ? std::string("data:...") : uri;
+      }
+      buffers.push_back(entry);
+    }
+  file["buffers"] = buffers;
+  file["decoded_extensions"] = doc.decoded_extensions;
+  size_t meshes = doc.json.contains("meshes") ? doc.json["meshes"].size() : 0;
+  file["meshes"] = meshes;
+  file["sequences"] = sequences.size();
+
+  std::vector<json> primitives;
+  for (size_t m = 0; m < meshes; ++m) {
+    const json& mesh = doc.json["meshes"][m];
+    for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
+      const json& prim = mesh["primitives"][p];
+      json out = {{"mesh", m}, {"primitive", p}, {"name", mesh.value("name", std::string())}};
+      out["mode"] = prim.value("mode", 4);
+      std::set<int> index_acc, base_acc, target_acc, other_acc;
+      if (prim.contains("indices")) index_acc.insert(prim["indices"].get<int>());
+      for (const auto& [key, value] : prim["attributes"].items())
+        (key == "POSITION" ? base_acc : other_acc).insert(value.get<int>());
+      if (prim.contains("targets"))
+        for (const json& t : prim["targets"])
+          for (const auto& [key, value] : t.items()) target_acc.insert(value.get<int>());
+      auto it = by_primitive.find({int(m), int(p)});
+      if (it != by_primitive.end()) {
+        const MeshSequence& s = it->second->sequence;
+        out["vertices"] = s.vertex_count;
+        out["triangles"] = s.triangle_count();
+        out["frames"] = s.frame_count();
+        out["duration"] = s.times.back() - s.times.front();
+        out["times_from_animation"] = it->second->times_from_animation;
+      } else {
+        size_t v = base_acc.empty() ? 0 : gltf::accessor_info(doc, *base_acc.begin()).count;
+        size_t i = index_acc.empty() ? v : gltf::accessor_info(doc, *index_acc.begin()).count;
+        out["vertices"] = v;
+        out["triangles"] = out["mode"] == 4 ? i / 3 : 0;
+        out["frames"] = 1;
+        out["duration"] = 0.0;
+      }
+      out["bytes"] = {{"indices", view_bytes(doc, index_acc)},
+                      {"base", view_bytes(doc, base_acc)},
+                      {"targets", view_bytes(doc, target_acc)},
+                      {"other_attributes", view_bytes(doc, other_acc)}};
+      primitives.push_back(out);
+    }
+  }
+
+  if (args.json) {
+    std::cout << file.dump() << "\n";
+    for (const json& p : primitives) std::cout << p.dump() << "\n";
+    return;
+  }
+  std::cout << args.file << ": " << human_bytes(file["bytes"]) << " (JSON " << human_bytes(file["json_bytes"])
+            << "), " << meshes << " mesh" << (meshes == 1 ? "" : "es") << ", " << sequences.size() << " sequence"
+            << (sequences.size() == 1 ? "" : "s") << "\n";
+  for (const json& b : buffers)
+    std::cout << "  buffer " << b["index"] << ": " << human_bytes(b["bytes"])
+              << (b.contains("uri") ? " (" + b["uri"].get<std::string>() + ")" : std::string()) << "\n";
+  if (!doc.decoded_extensions.empty()) {
+    std::cout << "  compressed with:";
+    for (const auto& e : doc.decoded_extensions) std::cout << " " << e;
+    std::cout << "\n";
+  }
+  for (const json& p : primitives) {
+    std::cout << "  mesh " << p["mesh"] << " primitive " << p["primitive"];
+    if (!p["name"].get<std::string>().empty()) std::cout << " \"" << p["name"].get<std::string>() << "\"";
+    std::cout << ": " << p["vertices"] << " vertices, " << p["triangles"] << " triangles, " << p["frames"]
+              << " frame" << (p["frames"] == 1 ? "" : "s");
+    if (p["frames"] != 1) std::cout << ", " << p["duration"].get<double>() << " s";
+    if (p["mode"] != 4) std::cout << " (mode " << p["mode"] << ", not coded)";
+    std::cout << "\n    bytes: indices " << human_bytes(p["bytes"]["indices"]) << ", base "
+              << human_bytes(p["bytes"]["base"]) << ", targets " << human_bytes(p["bytes"]["targets"])
+              << ", other attributes " << human_bytes(p["bytes"]["other_attributes"]) << "\n";
+  }
+}
+
+}  // namespace
 
 void add_info_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("info", "(not implemented yet)");
-  cmd->callback([] { run_guarded("info", [] { throw std::runtime_error("not implemented yet"); }); });
+  auto args = std::make_shared<InfoArgs>();
+  auto* cmd = app.add_subcommand("info", "Show meshes, primitives, vertices, triangles, frames, duration and bytes per part");
+  cmd->add_option("file", args->file, "glTF file (.glb or .gltf)")->required();
+  cmd->add_flag("--json", args->json, "one JSON object per line: the file, then each primitive");
+  cmd->callback([args] { run_guarded("info", [args] { run(*args); }); });
 }
 
 }  // namespace strata::cli
