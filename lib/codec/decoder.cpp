@@ -23,7 +23,7 @@ struct LayerDecoder {
 struct DecoderIo {
   std::vector<LayerDecoder>& layers;
 
-  int32_t code(uint32_t layer, int ctx, int32_t prediction, int32_t& value) {
+  int32_t code(uint32_t layer, int ctx, size_t, int32_t prediction, int32_t& value) {
     LayerDecoder& d = layers[layer];
     const int32_t r = d.residuals.decode(d.rc, ctx);
     int64_t v = int64_t(prediction) + r;

@@ -1,5 +1,7 @@
 // The encoder: quantizes all frames to the grid, then runs the shared traversal with an Io that
-// writes residuals, one range coder per (segment, layer).
+// writes residuals (after an optional rate-distortion decision), one range coder per
+// (segment, layer).
+#include <cmath>
 #include <map>
 #include <string>
 #include <thread>
@@ -15,6 +17,9 @@ namespace strata {
 
 namespace {
 
+// RDO: how much more a residual bit is worth in frames that no other frame references.
+constexpr double kLeafLambdaFactor = 2.0;
+
 struct LayerEncoder {
   RangeEncoder rc;
   ResidualCoder residuals{kContextsPerLayer};
@@ -23,10 +28,25 @@ struct LayerEncoder {
 
 struct EncoderIo {
   std::vector<LayerEncoder>& layers;
+  // Rate-distortion optimised quantization (lambda > 0): the frame's original coordinates in
+  // grid units, and the Lagrange multiplier in squared grid steps per bit.
+  const double* target = nullptr;
+  double lambda = 0;
 
-  int32_t code(uint32_t layer, int ctx, int32_t prediction, int32_t& value) {
+  int32_t code(uint32_t layer, int ctx, size_t index, int32_t prediction, int32_t& value) {
+    LayerEncoder& e = layers[layer];
+    if (lambda > 0 && value != prediction) {
+      // value is the nearest grid point. The next one toward the prediction may be taken when it
+      // is still within one grid step (d/2) of the original and the bits it saves are worth more
+      // than the squared error it adds. The decoder never knows: it reads a residual.
+      const double t = target[index];
+      const int32_t nearer = value > prediction ? value - 1 : value + 1;
+      const double d0 = (t - value) * (t - value), d1 = (t - nearer) * (t - nearer);
+      const double r0 = e.residuals.cost_bits_q8(value - prediction, ctx), r1 = e.residuals.cost_bits_q8(nearer - prediction, ctx);
+      if (std::fabs(t - nearer) <= 1.0 && d1 + lambda * r1 * (1.0 / 256) < d0 + lambda * r0 * (1.0 / 256)) value = nearer;
+    }
     const int32_t r = value - prediction;  // |value|, |prediction| <= 2^30: no overflow
-    layers[layer].residuals.encode(layers[layer].rc, r, ctx);
+    e.residuals.encode(e.rc, r, ctx);
     return r;
   }
   uint32_t cost(uint32_t layer, int ctx, int32_t residual) { return layers[layer].residuals.cost_bits_q8(residual, ctx); }
@@ -42,10 +62,11 @@ struct EncoderIo {
   }
 };
 
-// Encodes one segment; returns its stream per layer.
+// Encodes one segment; returns its stream per layer. grid holds the rounded originals on entry
+// and the reconstruction of the segment's frames on return (they differ only with RDO).
 std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& order, size_t begin, size_t end,
                                                  std::vector<int32_t>& grid, const Layers& layers,
-                                                 const StreamHeader& h) {
+                                                 const StreamHeader& h, const MeshSequence& sequence, double lambda) {
   const size_t frame_size = size_t(h.vertex_count) * 3;
   std::vector<LayerEncoder> enc(h.layer_count);
   EncoderIo io{enc};
@@ -63,10 +84,19 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
     if (frame < 0) return FrameData{};
     return FrameData{grid.data() + size_t(frame) * frame_size, memo ? &local[uint32_t(frame)] : nullptr};
   };
+  std::vector<double> target(lambda > 0 ? frame_size : 0);
   for (size_t i = begin; i < end; ++i) {
     const CodedFrame& cf = order[i];
     if (memo) local[cf.frame].reset(h.vertex_count);
     FrameRefs f{grid.data() + cf.frame * frame_size, memo ? &local[cf.frame] : nullptr, data(cf.past), data(cf.future)};
+    if (lambda > 0) {
+      const float* x = sequence.frame(cf.frame);
+      for (size_t k = 0; k < frame_size; ++k) target[k] = double(x[k]) / h.step;
+      io.target = target.data();
+      // Frames no other frame predicts from (the finest B level) can afford coarser
+      // decisions: their errors do not propagate.
+      io.lambda = last_use[cf.frame] == i ? lambda * kLeafLambdaFactor : lambda;
+    }
     code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), io);
     for (int32_t used : {int32_t(cf.frame), cf.past, cf.future})
       if (used >= 0 && last_use[uint32_t(used)] == i) local.erase(uint32_t(used));
@@ -103,7 +133,11 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
   h.layer_count = uint32_t(layers.layer_count);
   h.group_size = o.group_size;
   h.keyframe_interval = o.keyframe_interval;
-  h.step = o.step > 0 ? o.step : step_for_bits(sequence, o.bits);
+  // The caller's step d bounds the error by d/2. With RDO the grid is d/2 and a coordinate may
+  // move one grid step toward its prediction: still within d/2 of the original.
+  const double unit = o.step > 0 ? o.step : step_for_bits(sequence, o.bits);
+  require(o.rdo_lambda >= 0 && o.rdo_lambda <= 100, "RDO lambda must be in 0..100");
+  h.step = o.rdo_lambda > 0 ? unit * 0.5 : unit;
   h.predictor = o.predictor;
   for (const auto& l : layers.vertices) h.layer_vertex_counts.push_back(uint32_t(l.size()));
   check_header(h);
@@ -125,7 +159,7 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
   const uint32_t threads = uint32_t(o.threads < 1 ? 1 : o.threads);
   if (threads == 1 || segments == 1) {
     for (uint32_t seg = 0; seg < segments; ++seg)
-      per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h);
+      per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda);
   } else {
     std::vector<std::thread> pool;
     std::vector<std::string> errors(threads);
@@ -133,7 +167,7 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
       pool.emplace_back([&, t] {
         try {
           for (uint32_t seg = t; seg < segments; seg += threads)
-            per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h);
+            per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda);
         } catch (const std::exception& e) {
           errors[t] = e.what();
         }

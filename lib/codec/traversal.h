@@ -4,8 +4,10 @@
 // reads a residual and forms the position. So the two cannot drift apart.
 //
 // Io must provide:
-//   int32_t code(uint32_t layer, int ctx, int32_t prediction, int32_t& value);
-//       encoder: residual = value - prediction, write it, return it;
+//   int32_t code(uint32_t layer, int ctx, size_t index, int32_t prediction, int32_t& value);
+//       (index = 3 * vertex + axis within the frame)
+//       encoder: residual = value - prediction (it may first move value, see encoder.cpp),
+//                write it, return it;
 //       decoder: read residual, value = prediction + residual, return it.
 //   template <class Cost> int choose(uint32_t layer, Cost cost);
 //       the predictor (kPredictLinear or kPredictPatch) of a layer > 1 in adaptive mode;
@@ -32,7 +34,9 @@ constexpr int kPredictPatch = 2;
 // Entropy contexts of a layer: 3 axes x kMagnitudeClasses classes of the neighbourhood's
 // residual magnitude (plus one class for an empty neighbourhood).
 constexpr int kMagnitudeClasses = 8;
-constexpr int kContextsPerLayer = 3 * (kMagnitudeClasses + 1);
+// The y and z residuals also see how large the vertex's earlier axes were (kAxisClasses classes).
+constexpr int kAxisClasses = 3;
+constexpr int kContextsPerLayer = (kMagnitudeClasses + 1) * (1 + 2 * kAxisClasses);
 
 // The frames a coded frame reads: cur is being coded (written by the decoder); past/future are
 // reconstructed references (null grids when absent), each with the memo of its local frames.
@@ -78,11 +82,13 @@ void code_layer(const Layers& layers, uint32_t layer, int mode, const FrameRefs&
     const Neighbourhood n{layers.neighbours_begin(v), layers.neighbour_count(v)};
     int32_t prediction[3];
     predict(mode, f, v, n, prediction);
-    const int ctx = magnitude_class(magnitude, n) * 3;
+    const int ctx = magnitude_class(magnitude, n) * (1 + 2 * kAxisClasses);
     int32_t* p = f.cur + size_t(v) * 3;
     uint32_t m = 0;
     for (int a = 0; a < 3; ++a) {
-      const int32_t r = io.code(layer, ctx + a, prediction[a], p[a]);
+      // x: context 0; y, z: 1 + 2 * class of (|residuals so far| ) + (a - 1)
+      const int axis_ctx = a == 0 ? 0 : 1 + 2 * int(m < uint32_t(kAxisClasses) ? m : uint32_t(kAxisClasses - 1)) + (a - 1);
+      const int32_t r = io.code(layer, ctx + axis_ctx, size_t(v) * 3 + size_t(a), prediction[a], p[a]);
       const uint32_t ar = r < 0 ? uint32_t(0) - uint32_t(r) : uint32_t(r);
       m = (m + ar < m) ? 0xFFFFFFFFu : m + ar;  // saturate: corrupt input must not wrap
     }
@@ -95,7 +101,7 @@ template <class Io>
 struct CostIo {
   Io& io;
   uint64_t total = 0;
-  int32_t code(uint32_t layer, int ctx, int32_t prediction, int32_t& value) {
+  int32_t code(uint32_t layer, int ctx, size_t, int32_t prediction, int32_t& value) {
     const int32_t r = value - prediction;
     total += io.cost(layer, ctx, r);
     return r;

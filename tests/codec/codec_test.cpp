@@ -61,7 +61,9 @@ TEST(Codec, RoundTripWithinHalfStepForEveryOrderAndPredictor) {
     std::vector<float> decoded = decode_sequence(parsed, layers, parsed.header.layer_count);
     SCOPED_TRACE("group " + std::to_string(c.group) + " key " + std::to_string(c.key) + " predictor " +
                  std::to_string(int(c.predictor)));
-    expect_within_half_step(s, decoded, stream.header.step);
+    // The default (RDO) codes on a grid of d/2 and keeps the error within d/2.
+    EXPECT_EQ(stream.header.step, step_for_bits(s, 10) / 2);
+    expect_within_half_step(s, decoded, step_for_bits(s, 10));
   }
 }
 
@@ -72,8 +74,31 @@ TEST(Codec, OpenAndMultiComponentMeshes) {
     o.bits = 12;
     o.group_size = 4;
     Stream stream = encode_sequence(s, layers, o);
-    expect_within_half_step(s, decode_sequence(stream, layers, stream.header.layer_count), stream.header.step);
+    expect_within_half_step(s, decode_sequence(stream, layers, stream.header.layer_count), step_for_bits(s, 12));
   }
+}
+
+TEST(Codec, PlainRoundingAndRdoBothKeepTheBound) {
+  MeshSequence s = synth::closed_surface(3, 17);
+  Layers layers = layers_of(s, 5);
+  EncodeOptions o;
+  o.bits = 9;
+  o.group_size = 16;
+  o.rdo_lambda = 0;
+  Stream plain = encode_sequence(s, layers, o);
+  EXPECT_EQ(plain.header.step, step_for_bits(s, 9));
+  expect_within_half_step(s, decode_sequence(plain, layers, 5), step_for_bits(s, 9));
+  for (double lambda : {0.05, 0.1, 0.5, 5.0}) {
+    o.rdo_lambda = lambda;
+    Stream rdo = encode_sequence(s, layers, o);
+    expect_within_half_step(s, decode_sequence(rdo, layers, 5), step_for_bits(s, 9));
+  }
+  // A larger lambda trades error for rate: the stream shrinks.
+  o.rdo_lambda = 0.05;
+  const size_t small_lambda = serialize(encode_sequence(s, layers, o)).size();
+  o.rdo_lambda = 5.0;
+  const size_t large_lambda = serialize(encode_sequence(s, layers, o)).size();
+  EXPECT_LT(large_lambda, small_lambda);
 }
 
 TEST(Codec, AbsoluteStepIsHonoured) {
@@ -81,6 +106,7 @@ TEST(Codec, AbsoluteStepIsHonoured) {
   Layers layers = layers_of(s, 3);
   EncodeOptions o;
   o.step = 0.003;
+  o.rdo_lambda = 0;
   Stream stream = encode_sequence(s, layers, o);
   EXPECT_EQ(stream.header.step, 0.003);
   expect_within_half_step(s, decode_sequence(stream, layers, 3), 0.003);
