@@ -131,15 +131,16 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
   s.layers = &layers;
   s.max_layer = max_layer;
 
-  // Bound the work by the data: every coded vertex costs at least 3 binary decisions of at
-  // least 0.005 bits each, so a valid stream has V_decoded * F <= 505 * bytes (spec: 1024 *
-  // (bytes + 16)). Anything beyond that is a corrupt header, refused before allocating.
+  // Bound the work by the data: every coded vertex costs at least 3 binary decisions (its zero
+  // flags), each at least -log2(32737/32768) = 0.00137 bits, so a valid stream has
+  // V_decoded * F <= 1948 * bytes. The spec allows 4096 * (bytes + 16); a header claiming more is
+  // corrupt and is refused before anything is allocated or decoded.
   uint64_t bytes = 0, vertices = 0;
   for (uint32_t l = 0; l < max_layer; ++l) {
     bytes += chunks[l].size;
     vertices += header.layer_vertex_counts[l];
   }
-  require(vertices * header.frame_count <= 1024 * (bytes + 16),
+  require(vertices * header.frame_count <= 4096 * (bytes + 16),
           "stream header claims " + std::to_string(header.frame_count) + " frames, more than its " + std::to_string(bytes) +
               " bytes can hold");
 

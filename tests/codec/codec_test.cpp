@@ -199,3 +199,29 @@ TEST(Quantizer, StepForBitsIsDiagonalOverPowerOfTwo) {
   int32_t grid[6];
   EXPECT_THROW(quantize_frame(s.positions.data(), 2, 1e-12, grid), Error);
 }
+
+TEST(Codec, StaticMeshWithManyFramesDecodes) {
+  // All-zero residuals are the cheapest possible stream: the decoder's plausibility bound on the
+  // frame count must still accept it.
+  MeshSequence s = synth::closed_surface(2, 1);
+  const size_t frame = s.positions.size();
+  for (int f = 1; f < 3000; ++f) {
+    s.positions.insert(s.positions.end(), s.positions.begin(), s.positions.begin() + long(frame));
+    s.times.push_back(float(f) / 30);
+  }
+  Layers layers = layers_of(s, 3);
+  EncodeOptions o;
+  o.group_size = 16;
+  Stream stream = encode_sequence(s, layers, o);
+  std::vector<uint8_t> bytes = serialize(stream);
+  Stream parsed = parse_stream(bytes.data(), bytes.size());
+  EXPECT_EQ(decode_sequence(parsed, layers, 3).size(), s.positions.size());
+}
+
+TEST(Codec, ImplausibleFrameCountIsRefusedBeforeDecoding) {
+  MeshSequence s = synth::closed_surface(2, 3);
+  Layers layers = layers_of(s, 3);
+  Stream stream = encode_sequence(s, layers, EncodeOptions{});
+  stream.header.frame_count = 4000000000u;
+  EXPECT_THROW(decode_sequence(stream, layers, 3), Error);
+}
