@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <random>
 #include <string>
@@ -331,6 +332,19 @@ TEST(ResidualCoder, GoldenBytes) {
   }
   EXPECT_EQ(dec.decode_direct(10), 0x2A5u);
   EXPECT_FALSE(dec.overrun());
+}
+
+}  // namespace
+}  // namespace strata
+
+namespace strata {
+namespace {
+
+// The spec's independent Python decoder must agree with the golden stream above.
+TEST(ResidualCoder, ReferenceDecoderAgrees) {
+  if (std::system("python3 --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "python3 not available";
+  std::string command = std::string("python3 ") + STRATA_SOURCE_DIR "/tests/entropy/reference_decoder.py";
+  EXPECT_EQ(std::system(command.c_str()), 0);
 }
 
 }  // namespace
