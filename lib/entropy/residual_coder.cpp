@@ -10,9 +10,9 @@ namespace strata {
 namespace {
 
 // cost_table[x] = round(256 * (15 - log2(x))) for x in 1..32768: the cost in 1/256 bits of an
-// event of probability x / 32768. Computed in integers at compile time so that it (and every
-// encoder decision made from it) is identical on every platform.
-constexpr uint32_t log2_q16(uint32_t x) {  // floor(65536 * log2(x)) for x >= 1
+// event of probability x / 32768. Computed in integers (once, on first use) so that it and every
+// encoder decision made from it are identical on every platform.
+uint32_t log2_q16(uint32_t x) {  // floor(65536 * log2(x)) for x >= 1
   int ip = 0;
   while ((x >> (ip + 1)) != 0) ++ip;
   uint64_t y = (uint64_t(x) << 30) >> ip;  // x / 2^ip in Q30, in [1, 2)
@@ -28,7 +28,7 @@ constexpr uint32_t log2_q16(uint32_t x) {  // floor(65536 * log2(x)) for x >= 1
   return (uint32_t(ip) << 16) | frac;
 }
 
-constexpr std::array<uint16_t, kProbOne + 1> make_cost_table() {
+std::array<uint16_t, kProbOne + 1> make_cost_table() {
   std::array<uint16_t, kProbOne + 1> t{};
   t[0] = uint16_t(256 * 16);  // never used: probabilities are never 0; a large finite cost
   for (uint32_t x = 1; x <= kProbOne; ++x) {
@@ -38,12 +38,15 @@ constexpr std::array<uint16_t, kProbOne + 1> make_cost_table() {
   return t;
 }
 
-constexpr std::array<uint16_t, kProbOne + 1> kCostTable = make_cost_table();
+const std::array<uint16_t, kProbOne + 1>& cost_table() {
+  static const std::array<uint16_t, kProbOne + 1> table = make_cost_table();
+  return table;
+}
 
 }  // namespace
 
 uint32_t bit_cost_q8(const BitModel& m, int bit) {
-  return kCostTable[bit ? kProbOne - m.p : m.p];
+  return cost_table()[bit ? kProbOne - m.p : m.p];
 }
 
 ResidualCoder::ResidualCoder(int contexts) {
