@@ -13,6 +13,7 @@
 namespace strata {
 
 struct LocalFrame {
+  double m[3];           // the ring's mean, S * (1 / n)
   double x[3], y[3], z[3];
 };
 

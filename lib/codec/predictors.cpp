@@ -34,23 +34,29 @@ inline const LocalFrame* local_frame_of(FrameData f, uint32_t v, Neighbourhood n
 }
 
 // One direction of the patch predictor, unrounded. False when it must fall back to linear.
-inline bool patch_unrounded(FrameData cur, FrameData ref, uint32_t v, Neighbourhood n, const int64_t* sc,
-                            const int64_t* sr, double out[3]) {
+// The local frames memoise the ring means, so no ring sum is needed here.
+inline bool patch_unrounded(FrameData cur, FrameData ref, uint32_t v, Neighbourhood n, double out[3]) {
   if (n.count < 3) return false;
   LocalFrame scratch_c, scratch_r;
   const LocalFrame* c = local_frame_of(cur, v, n, scratch_c);
   if (!c) return false;
   const LocalFrame* r = local_frame_of(ref, v, n, scratch_r);
   if (!r) return false;
-  const double inv = 1.0 / double(n.count);
   const int32_t* p = ref.grid + size_t(v) * 3;
-  const double o[3] = {double(p[0]) - double(sr[0]) * inv, double(p[1]) - double(sr[1]) * inv,
-                       double(p[2]) - double(sr[2]) * inv};
+  const double o[3] = {double(p[0]) - r->m[0], double(p[1]) - r->m[1], double(p[2]) - r->m[2]};
   const double a = o[0] * r->x[0] + o[1] * r->x[1] + o[2] * r->x[2];
   const double b = o[0] * r->y[0] + o[1] * r->y[1] + o[2] * r->y[2];
   const double d = o[0] * r->z[0] + o[1] * r->z[1] + o[2] * r->z[2];
-  for (int k = 0; k < 3; ++k) out[k] = double(sc[k]) * inv + a * c->x[k] + b * c->y[k] + d * c->z[k];
+  for (int k = 0; k < 3; ++k) out[k] = c->m[k] + a * c->x[k] + b * c->y[k] + d * c->z[k];
   return true;
+}
+
+// The linear fallback of one direction, for when patch_unrounded fails.
+inline void linear_direction(const int32_t* cur, const int32_t* ref, uint32_t v, Neighbourhood n, double out[3]) {
+  int64_t sc[3], sr[3];
+  ring_sum(cur, n, sc);
+  ring_sum(ref, n, sr);
+  linear_unrounded(ref, v, n, sc, sr, out);
 }
 
 }  // namespace
@@ -60,7 +66,10 @@ bool compute_local_frame(const int32_t* grid, Neighbourhood n, LocalFrame& out) 
   int64_t s[3];
   ring_sum(grid, n, s);
   const double inv = 1.0 / double(n.count);
-  const double m[3] = {double(s[0]) * inv, double(s[1]) * inv, double(s[2]) * inv};
+  double* m = out.m;
+  m[0] = double(s[0]) * inv;
+  m[1] = double(s[1]) * inv;
+  m[2] = double(s[2]) * inv;
   // Newell's method: the sum of cross products of consecutive ring offsets. For a ring close to a
   // plane this is the normal of its least-squares plane, and the counter-clockwise ring order
   // makes it point outwards.
@@ -134,23 +143,16 @@ void predict_linear_bi(const int32_t* cur, const int32_t* past, const int32_t* f
 }
 
 void predict_patch(FrameData cur, FrameData ref, uint32_t v, Neighbourhood n, int32_t out[3]) {
-  int64_t sc[3], sr[3];
-  ring_sum(cur.grid, n, sc);
-  ring_sum(ref.grid, n, sr);
   double p[3];
-  if (!patch_unrounded(cur, ref, v, n, sc, sr, p)) linear_unrounded(ref.grid, v, n, sc, sr, p);
+  if (!patch_unrounded(cur, ref, v, n, p)) linear_direction(cur.grid, ref.grid, v, n, p);
   for (int a = 0; a < 3; ++a) out[a] = round_to_grid(p[a]);
 }
 
 void predict_patch_bi(FrameData cur, FrameData past, FrameData future, uint32_t v, Neighbourhood n, int32_t out[3]) {
-  int64_t sc[3], s0[3], s1[3];
-  ring_sum(cur.grid, n, sc);
-  ring_sum(past.grid, n, s0);
-  ring_sum(future.grid, n, s1);
   double p0[3], p1[3];
   // Per-direction fallback, so one degenerate reference does not spoil the other.
-  if (!patch_unrounded(cur, past, v, n, sc, s0, p0)) linear_unrounded(past.grid, v, n, sc, s0, p0);
-  if (!patch_unrounded(cur, future, v, n, sc, s1, p1)) linear_unrounded(future.grid, v, n, sc, s1, p1);
+  if (!patch_unrounded(cur, past, v, n, p0)) linear_direction(cur.grid, past.grid, v, n, p0);
+  if (!patch_unrounded(cur, future, v, n, p1)) linear_direction(cur.grid, future.grid, v, n, p1);
   for (int a = 0; a < 3; ++a) out[a] = round_to_grid((p0[a] + p1[a]) * 0.5);
 }
 
