@@ -60,20 +60,4 @@ std::vector<uint8_t> RangeEncoder::finish() {
   return result;
 }
 
-uint32_t RangeDecoder::decode_direct(int count) {
-  if (count < 0 || count > kMaxDirectBits) {
-    corrupt_ = true;
-    return 0;
-  }
-  uint32_t value = 0;
-  for (int i = 0; i < count; ++i) {
-    range_ >>= 1;
-    uint32_t bit = code_ >= range_;
-    code_ -= range_ & (0u - bit);
-    value = (value << 1) | bit;
-    if (range_ < kTop) normalize();
-  }
-  return value;
-}
-
 }  // namespace strata

@@ -108,7 +108,22 @@ class RangeDecoder {
 
   // Decodes `count` equiprobable bits, most significant first. A count outside
   // [0, kMaxDirectBits] marks the stream corrupt and returns 0.
-  uint32_t decode_direct(int count);
+  // Inline (like decode_bit) so that a decoder copied into a local stays in registers.
+  uint32_t decode_direct(int count) {
+    if (count < 0 || count > kMaxDirectBits) {
+      corrupt_ = true;
+      return 0;
+    }
+    uint32_t value = 0;
+    for (int i = 0; i < count; ++i) {
+      range_ >>= 1;
+      uint32_t bit = code_ >= range_;
+      code_ -= range_ & (0u - bit);
+      value = (value << 1) | bit;
+      if (range_ < kTop) normalize();
+    }
+    return value;
+  }
 
   // True once the stream has proved truncated or corrupt: more than 4 bytes of zero padding
   // were consumed, the code value left the range, or mark_corrupt() was called.

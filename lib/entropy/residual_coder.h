@@ -58,13 +58,14 @@ class ResidualCoder {
     BitModel prefix[kPrefixModels];
   };
   std::vector<ContextSet> sets_;
+
+  static int32_t decode_in(RangeDecoder& rc, ContextSet& s);
 };
 
 // Cost in 1/256 bits of coding `bit` with model m (no adaptation). Exact to about 1/256 bit.
 uint32_t bit_cost_q8(const BitModel& m, int bit);
 
-inline int32_t ResidualCoder::decode(RangeDecoder& rc, int ctx) {
-  ContextSet& s = sets_[size_t(ctx)];
+inline int32_t ResidualCoder::decode_in(RangeDecoder& rc, ContextSet& s) {
   if (rc.decode_bit(s.zero)) return 0;
   int negative = rc.decode_bit(s.sign);
   uint32_t m = 0;
@@ -87,6 +88,15 @@ inline int32_t ResidualCoder::decode(RangeDecoder& rc, int ctx) {
   }
   int32_t magnitude = int32_t(m + 1);
   return negative ? -magnitude : magnitude;
+}
+
+inline int32_t ResidualCoder::decode(RangeDecoder& rc, int ctx) {
+  // Work on a local copy: its state then lives in registers for the whole residual instead of
+  // going through memory at every binary decision, even when rc itself sits in memory.
+  RangeDecoder local = rc;
+  int32_t value = decode_in(local, sets_[size_t(ctx)]);
+  rc = local;
+  return value;
 }
 
 }  // namespace strata
