@@ -38,6 +38,9 @@ BaseTraversal traverse_base(const uint32_t* indices, size_t index_count, uint32_
         }
       for (int e = 0; e < 3; ++e) {
         uint32_t a = t[e], b = t[(e + 1) % 3];
+        // Scan the end with fewer triangles (the result is the same set, in ascending order), so
+        // that a vertex of huge valence does not make the walk quadratic.
+        if (vf.count(b) < vf.count(a)) std::swap(a, b);
         for (const uint32_t* g = vf.begin(a); g != vf.end(a); ++g) {
           if (visited[*g]) continue;
           const uint32_t* u = &tris[3 * size_t(*g)];

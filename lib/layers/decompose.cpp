@@ -186,16 +186,26 @@ bool Decomposer::remove_patch(const std::vector<uint32_t>& tris, const Patch& pa
   }
   // Which ring vertices are already joined. Edges between ring vertices never disappear during a
   // round (only edges at centres do, and no centre is on another patch's ring), so the round-start
-  // neighbours plus the edges earlier patches created are exactly the current edges.
+  // neighbours plus the edges earlier patches created are exactly the current edges. Every edge is
+  // listed at both ends, so the longest list can be skipped: a hub of huge valence on many rings
+  // would otherwise make this quadratic.
+  auto join = [&](int i, int j) {
+    hole.adjacent[i] |= uint8_t(1u << j);
+    hole.adjacent[j] |= uint8_t(1u << i);
+  };
+  int longest = 0;
+  for (int i = 1; i < d; ++i)
+    if (valence_[patch.ring[i]] > valence_[patch.ring[longest]]) longest = i;
   for (int i = 0; i < d; ++i) {
+    if (i == longest) continue;
     uint32_t r = patch.ring[i];
     for (uint32_t k = neighbour_begin_[r]; k < neighbour_end_[r]; ++k) {
       uint32_t u = neighbours_[k];
-      if (ring_stamp_[u] == serial) hole.adjacent[i] |= uint8_t(1u << ring_position_[u]);
+      if (ring_stamp_[u] == serial) join(i, ring_position_[u]);
     }
     for (uint32_t e = edge_head_[r]; e != kNone; e = edge_next_[e]) {
       uint32_t u = edge_other_[e];
-      if (ring_stamp_[u] == serial) hole.adjacent[i] |= uint8_t(1u << ring_position_[u]);
+      if (ring_stamp_[u] == serial) join(i, ring_position_[u]);
     }
   }
   // Interior valence 3: the hole's only candidate is the triangle r_0 r_1 r_2 itself, whose edges
@@ -204,7 +214,10 @@ bool Decomposer::remove_patch(const std::vector<uint32_t>& tris, const Patch& pa
     auto on_ring = [&](const uint32_t* t) {
       return ring_stamp_[t[0]] == serial && ring_stamp_[t[1]] == serial && ring_stamp_[t[2]] == serial;
     };
+    // Any of the three will do; take the one with the fewest triangles.
     uint32_t r = patch.ring[0];
+    for (int i = 1; i < 3; ++i)
+      if (vf_.count(patch.ring[i]) < vf_.count(r)) r = patch.ring[i];
     for (const uint32_t* f = vf_.begin(r); f != vf_.end(r); ++f)
       if (!dead_[*f] && on_ring(&tris[3 * size_t(*f)])) hole.ring_triangle_exists = true;
     for (uint32_t corner = new_head_[r]; corner != kNone; corner = new_next_[corner])
@@ -290,9 +303,10 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
         }
       }
 
-      // Ascending order makes the walk independent of the triangle order. Insertion sort: the
-      // lists are short (valence).
-      for (uint32_t i = 1; i < count; ++i) {
+      // Ascending order makes the walk independent of the triangle order. Insertion sort for the
+      // usual short lists (distinct values, so any sort gives the same result).
+      if (count > 16) std::sort(nb, nb + count);
+      for (uint32_t i = 1; i < count && count <= 16; ++i) {
         uint32_t x = nb[i];
         uint32_t j = i;
         for (; j > 0 && nb[j - 1] > x; --j) nb[j] = nb[j - 1];

@@ -106,6 +106,7 @@ TopologyReport analyze_topology(const uint32_t* indices, size_t index_count, uin
   VertexFaces vf;
   build_vertex_faces(tris.data(), n, vertex_count, vf);
   std::vector<std::array<uint32_t, 2>> link;
+  std::vector<uint32_t> targets;
   for (uint32_t v = 0; v < vertex_count; ++v) {
     if (!referenced[v] || bad_vertex[v]) continue;
     link.clear();
@@ -115,13 +116,16 @@ TopologyReport analyze_topology(const uint32_t* indices, size_t index_count, uin
       link.push_back({t[(c + 1) % 3], t[(c + 2) % 3]});
     }
     std::sort(link.begin(), link.end());
+    targets.clear();
+    for (auto& e : link) targets.push_back(e[1]);
+    std::sort(targets.begin(), targets.end());
     // Start at a link vertex that no triangle points to (a path start), else anywhere (a cycle).
     uint32_t start = link[0][0];
-    for (auto& e : link) {
-      bool pointed = false;
-      for (auto& g : link) pointed |= g[1] == e[0];
-      if (!pointed) { start = e[0]; break; }
-    }
+    for (auto& e : link)
+      if (!std::binary_search(targets.begin(), targets.end(), e[0])) {
+        start = e[0];
+        break;
+      }
     size_t walked = 0;
     uint32_t at = start;
     for (;;) {

@@ -269,3 +269,22 @@ TEST(Decompose, PermutedVerticesStillValid) {
 
 }  // namespace
 }  // namespace strata::test
+
+namespace strata::test {
+namespace {
+
+// A vertex of huge valence (a fan of 200000 triangles, every rim vertex next to the hub): the
+// decomposition stays linear (a quadratic scan of the hub's neighbours would take minutes).
+TEST(Decompose, HugeValenceHubStaysLinear) {
+  const uint32_t rim = 200000;
+  std::vector<uint32_t> t;
+  for (uint32_t i = 0; i < rim; ++i) t.insert(t.end(), {0, 1 + i, 1 + (i + 1) % rim});
+  Layers layers = run(t, rim + 1, 4);
+  EXPECT_EQ(layers.layer_of_vertex[0], 1);
+  EXPECT_GT(removed(layers), rim / 4);
+  // The checks without the (slow, set-based) reference implementation.
+  check_decomposition(t, rim + 1, layers, false, "hub");
+}
+
+}  // namespace
+}  // namespace strata::test
