@@ -23,6 +23,7 @@ using Progress = std::function<void(size_t done, size_t total)>;
 struct MeshFrame {
   std::vector<float> positions;   // xyz per vertex
   std::vector<uint32_t> indices;  // triangles, 3 per triangle, 0-based
+  std::string object_name;        // OBJ: the first `o` statement's name, if any
   uint32_t vertex_count() const { return uint32_t(positions.size() / 3); }
 };
 
@@ -46,11 +47,13 @@ std::vector<std::string> list_frame_files(const std::vector<std::string>& inputs
 
 // Reads the frames listed by list_frame_files(inputs) into one sequence; frame k gets time k/fps.
 // Throws Error naming the file whose vertex count or connectivity differs from the first frame.
-// The sequence name is the directory name when one directory is given, else the first file's
-// name without extension and trailing frame number.
+// The sequence name is the first frame's OBJ object name (`o NAME`, as format_obj writes it); without
+// one, the directory name when one directory is given, else the first file's name without
+// extension and trailing frame number.
 MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps = 30.0, const Progress& progress = {});
 
-// OBJ text of one frame: a comment line, `v x y z` per vertex, `f a b c` per triangle (1-based).
+// OBJ text of one frame: a comment line, `o NAME` (the sequence name, if not empty), `v x y z` per
+// vertex, `f a b c` per triangle (1-based).
 std::string format_obj(const MeshSequence& sequence, size_t frame);
 
 // Name of frame k's file in an exported sequence of `frame_count` frames: "frame_" + k

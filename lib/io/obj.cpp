@@ -59,6 +59,12 @@ MeshFrame parse_obj(std::string_view text, const std::string& what) {
       }
       if (count < 3) throw Error(where(what, lines.line_number()) + "face has fewer than 3 vertices");
       polygon_sizes.push_back(count);
+    } else if (keyword == "o" && frame.object_name.empty()) {
+      // The rest of the line, without surrounding blanks (names may contain spaces).
+      std::string_view name = rest;
+      while (!name.empty() && (name.front() == ' ' || name.front() == '\t')) name.remove_prefix(1);
+      while (!name.empty() && (name.back() == ' ' || name.back() == '\t' || name.back() == '\r')) name.remove_suffix(1);
+      frame.object_name = std::string(name);
     }
   }
   const size_t vertex_count = frame.positions.size() / 3;
@@ -90,6 +96,12 @@ std::string format_obj(const MeshSequence& sequence, size_t frame) {
   out += "# strata OBJ: frame " + std::to_string(frame) + " of " + std::to_string(sequence.frame_count()) +
          ", " + std::to_string(sequence.vertex_count) + " vertices, " +
          std::to_string(sequence.triangle_count()) + " triangles\n";
+  // A name on one line (no line breaks; '#' would start a comment).
+  std::string name = sequence.name;
+  for (char& ch : name)
+    if (ch == '\n' || ch == '\r' || ch == '#') ch = ' ';
+  while (!name.empty() && name.back() == ' ') name.pop_back();
+  if (!name.empty()) out += "o " + name + "\n";
   // std::to_chars without precision prints the shortest text that parses back to the same float.
   char buffer[64];
   const float* p = sequence.frame(frame);

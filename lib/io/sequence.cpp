@@ -124,6 +124,7 @@ MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps, c
   for (size_t f = 0; f < paths.size(); ++f) {
     MeshFrame frame = read_mesh_file(paths[f]);
     if (f == 0) {
+      if (!frame.object_name.empty()) s.name = frame.object_name;
       s.vertex_count = frame.vertex_count();
       s.indices = std::move(frame.indices);
       // Bounded: every later frame must have exactly as many positions as this file held.

@@ -61,7 +61,7 @@ const std::string kQuadObj =
     "v 1 1 0 1.0\n"
     "vt 0 0\nvn 0 0 1\n"
     "v +0 1 -0.5e1 0.1 0.2 0.3\n"
-    "g group\nusemtl m\ns off\n"
+    "g group\nusemtl m\ns off\no  my object \no second\n"
     "f 1/1/1 2/2/1 3//1 4/1\n"
     "f -4 -3 -1   # relative\n";
 
@@ -70,6 +70,7 @@ TEST(Obj, ParsesVerticesFacesAndForms) {
   ASSERT_EQ(m.vertex_count(), 4u);
   EXPECT_EQ(m.positions[11], -5.0f);
   EXPECT_EQ(m.positions[6], 1.0f);
+  EXPECT_EQ(m.object_name, "my object");
   // Quad 1 2 3 4 fans into (0,1,2) (0,2,3); -4 -3 -1 after four vertices is 1 2 4 = (0,1,3).
   EXPECT_EQ(m.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 1, 3}));
 }
@@ -211,6 +212,7 @@ TEST(Sequence, WriteThenReadIsBitIdentical) {
     const MeshSequence back = io::read_sequence({dir.str() + "/out"}, 30.0);
     expect_bit_identical(s, back);
     EXPECT_EQ(back.times, s.times);
+    EXPECT_EQ(back.name, s.name);
   }
 }
 
