@@ -1,8 +1,11 @@
 // replace_sequences: new positions (and, if needed, indices and weights animation) for existing
 // primitives, with everything else in the document left as it was.
 //
-// New data is appended as new accessors; the accessors it replaces are then removed if nothing
-// else refers to them, and write_document's repack drops their bufferViews. Accessor references
+// New data is appended as new accessors. An old accessor referenced only by the slot being
+// replaced takes over the new content in place, so accessor numbers (skins, animations, other
+// extensions) stay as they were; a shared one keeps its content and the slot points to the new
+// accessor. Accessors left unreferenced are then removed, and write_document's repack drops their
+// bufferViews. Accessor references
 // are found through the core glTF paths below plus EXT_mesh_gpu_instancing; an unknown
 // extension that points at a replaced accessor would not be seen (none is known to).
 #include <algorithm>
@@ -57,6 +60,34 @@ void remove_orphans(Document& doc, const std::set<size_t>& candidates) {
   doc.json["accessors"] = kept;
 }
 
+// How many references each accessor has, before any replacement.
+std::vector<size_t> reference_counts(json& root) {
+  size_t n = root.contains("accessors") ? root["accessors"].size() : 0;
+  std::vector<size_t> counts(n, 0);
+  for_each_accessor_reference(root, [&](json& v) {
+    if (detail::is_index(v) && v.get<uint64_t>() < n) ++counts[v.get<size_t>()];
+  });
+  return counts;
+}
+
+struct Retarget {
+  Document& doc;
+  const std::vector<size_t>& references;
+  std::set<size_t>& orphans;
+
+  // Makes `slot` (an accessor reference) show accessor `fresh`; see the comment at the top.
+  void operator()(json& slot, int fresh) {
+    if (detail::is_index(slot) && slot.get<size_t>() < references.size() && references[slot.get<size_t>()] == 1) {
+      size_t old = slot.get<size_t>();
+      doc.json["accessors"][old] = doc.json["accessors"][size_t(fresh)];
+      orphans.insert(size_t(fresh));
+    } else {
+      if (detail::is_index(slot)) orphans.insert(slot.get<size_t>());
+      slot = fresh;
+    }
+  }
+};
+
 std::vector<size_t> nodes_using(const json& root, size_t mesh) {
   std::vector<size_t> out;
   if (!root.contains("nodes")) return out;
@@ -69,8 +100,7 @@ std::vector<size_t> nodes_using(const json& root, size_t mesh) {
 
 // Points every weights channel on a node using `mesh` at a new one-hot STEP sampler; adds an
 // animation when there is none but a node shows the mesh.
-void rewrite_weights_animation(Document& doc, size_t mesh, const std::vector<float>& times,
-                               std::set<size_t>& orphans) {
+void rewrite_weights_animation(Document& doc, size_t mesh, const std::vector<float>& times, Retarget& retarget) {
   std::vector<size_t> nodes = nodes_using(doc.json, mesh);
   if (nodes.empty()) return;
   bool found = false;
@@ -87,11 +117,9 @@ void rewrite_weights_animation(Document& doc, size_t mesh, const std::vector<flo
         found = true;
         json& sampler = anim["samplers"][get_index(channel, "sampler", anim["samplers"].size(), doc.name)];
         if (times.size() < 2) continue;  // no targets left: nothing to animate
-        for (const char* k : {"input", "output"})
-          if (sampler.contains(k) && detail::is_index(sampler[k])) orphans.insert(sampler[k].get<size_t>());
         auto [input, output] = detail::add_one_hot_animation(doc, times);
-        sampler["input"] = input;
-        sampler["output"] = output;
+        retarget(sampler["input"], input);
+        retarget(sampler["output"], output);
         sampler["interpolation"] = "STEP";
       }
     }
@@ -111,6 +139,8 @@ void rewrite_weights_animation(Document& doc, size_t mesh, const std::vector<flo
 void replace_sequences(Document& doc, const std::vector<SequencePrimitive>& sequences) {
   std::set<size_t> orphans;
   std::set<size_t> touched_meshes;
+  std::vector<size_t> references = reference_counts(doc.json);
+  Retarget retarget{doc, references, orphans};
   for (const SequencePrimitive& sp : sequences) {
     size_t meshes = array_size(doc.json, "meshes", doc.name);
     std::string pw = doc.name + ": meshes[" + std::to_string(sp.mesh) + "].primitives[" + std::to_string(sp.primitive) + "]";
@@ -141,19 +171,23 @@ void replace_sequences(Document& doc, const std::vector<SequencePrimitive>& sequ
       for (uint32_t i = 0; i < s.vertex_count; ++i) old_indices[i] = i;
     }
     if (old_indices != s.indices) {
-      if (prim.contains("indices")) orphans.insert(prim["indices"].get<size_t>());
-      prim["indices"] = add_index_accessor(doc, s.indices.data(), s.indices.size());
+      int fresh = add_index_accessor(doc, s.indices.data(), s.indices.size());
+      if (prim.contains("indices"))
+        retarget(prim["indices"], fresh);
+      else
+        prim["indices"] = fresh;
     }
 
     std::vector<int> positions = detail::add_position_accessors(doc, s);
-    orphans.insert(old_position);
-    prim["attributes"]["POSITION"] = positions[0];
+    retarget(prim["attributes"]["POSITION"], positions[0]);
     size_t targets = positions.size() - 1;
     if (old_targets == targets) {
       for (size_t k = 0; k < targets; ++k) {
         json& t = prim["targets"][k];
-        if (t.contains("POSITION") && detail::is_index(t["POSITION"])) orphans.insert(t["POSITION"].get<size_t>());
-        t["POSITION"] = positions[k + 1];
+        if (t.contains("POSITION"))
+          retarget(t["POSITION"], positions[k + 1]);
+        else
+          t["POSITION"] = positions[k + 1];
       }
     } else {
       // The frame count changed: other target attributes (normals) no longer match any frame.
@@ -180,7 +214,7 @@ void replace_sequences(Document& doc, const std::vector<SequencePrimitive>& sequ
       }
     }
     if (targets != old_targets || s.times != old_times)
-      rewrite_weights_animation(doc, size_t(sp.mesh), s.times, orphans);
+      rewrite_weights_animation(doc, size_t(sp.mesh), s.times, retarget);
     touched_meshes.insert(size_t(sp.mesh));
   }
   // glTF: every primitive of a mesh has the same number of morph targets.
