@@ -244,3 +244,36 @@ TEST(Sequence, FrameFileNamesSortAndWriterRefusesStaleFrames) {
 
 }  // namespace
 }  // namespace strata
+
+namespace strata {
+namespace {
+
+// Deterministic mutation fuzzing: truncations and byte changes of valid files either parse or
+// throw Error, never crash or hang (run under -DSTRATA_SANITIZE=ON to catch memory errors).
+TEST(IoFuzz, MutatedFilesParseOrThrowError) {
+  const std::string obj = io::format_obj(synth::cloth_sheet(3, 1), 0);
+  const std::string off = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n4 1 3 2 0\n";
+  const char alphabet[] = "0123456789 -+./#\nvfeEnaiOF";
+  uint32_t state = 12345;
+  auto next = [&] { return state = state * 1664525u + 1013904223u; };
+  size_t parsed = 0, rejected = 0;
+  for (int round = 0; round < 3000; ++round) {
+    const bool is_obj = round % 2 == 0;
+    std::string text = is_obj ? obj : off;
+    if (next() % 4 == 0) text.resize(next() % (text.size() + 1));
+    for (uint32_t k = 0, n = next() % 4; k < n && !text.empty(); ++k)
+      text[next() % text.size()] = alphabet[next() % (sizeof(alphabet) - 1)];
+    try {
+      const io::MeshFrame m = is_obj ? io::parse_obj(text, "fuzz") : io::parse_off(text, "fuzz");
+      for (uint32_t i : m.indices) ASSERT_LT(i, m.vertex_count());
+      ++parsed;
+    } catch (const Error&) {
+      ++rejected;
+    }
+  }
+  EXPECT_GT(parsed, 0u);
+  EXPECT_GT(rejected, 0u);
+}
+
+}  // namespace
+}  // namespace strata
