@@ -280,10 +280,11 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
       uint32_t* nb = neighbours_.get() + used;
       uint32_t count = 0;
       const uint32_t serial = pop_serial_++;
+      stamp_[v] = serial;  // so that v itself is skipped below
       for (const uint32_t* f = vf_.begin(v); f != vf_.end(v); ++f) {
         const uint32_t* t = &tris[3 * size_t(*f)];
         for (int c = 0; c < 3; ++c)
-          if (t[c] != v && stamp_[t[c]] != serial) {
+          if (stamp_[t[c]] != serial) {
             stamp_[t[c]] = serial;
             nb[count++] = t[c];
           }
@@ -303,20 +304,27 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
         }
       }
 
-      // Ascending order makes the walk independent of the triangle order. Insertion sort for the
-      // usual short lists (distinct values, so any sort gives the same result).
-      if (count > 16) std::sort(nb, nb + count);
-      for (uint32_t i = 1; i < count && count <= 16; ++i) {
-        uint32_t x = nb[i];
-        uint32_t j = i;
-        for (; j > 0 && nb[j - 1] > x; --j) nb[j] = nb[j - 1];
-        nb[j] = x;
-      }
+      // Enqueue the unvisited neighbours in ascending order, which makes the walk independent of
+      // the triangle order. They go to the queue's tail directly and are sorted there: insertion
+      // sort for the usual few, std::sort for many (distinct values: any sort gives one result).
+      const size_t first = tail;
       for (uint32_t i = 0; i < count; ++i)
         if (!visited_[nb[i]]) {
           visited_[nb[i]] = 1;
           queue_[tail++] = nb[i];
         }
+      uint32_t* q = queue_.data() + first;
+      const size_t added = tail - first;
+      if (added > 16) {
+        std::sort(q, q + added);
+      } else {
+        for (size_t i = 1; i < added; ++i) {
+          uint32_t x = q[i];
+          size_t j = i;
+          for (; j > 0 && q[j - 1] > x; --j) q[j] = q[j - 1];
+          q[j] = x;
+        }
+      }
     }
   }
 

@@ -1,6 +1,5 @@
 #include "layers/retriangulate.h"
 
-#include <cstdlib>
 
 namespace strata {
 
@@ -82,21 +81,38 @@ const Retriangulation& retriangulation(int degree, bool closed, int candidate) {
   return table().candidates[degree][closed ? 1 : 0][candidate];
 }
 
-int retriangulation_cost(const PatchHole& hole, int candidate) {
-  const Retriangulation& t = retriangulation(hole.degree, hole.closed, candidate);
-  if (hole.closed && hole.degree == 3 && hole.ring_triangle_exists) return -1;
+namespace {
+
+// Cost of one candidate given the ring's valence offsets from 6, or -1 when unsafe.
+inline int cost_of(const PatchHole& hole, const Retriangulation& t, const int* offset) {
   for (int j = 0; j < t.new_edge_count; ++j)
     if (hole.adjacent[t.new_edges[j][0]] >> t.new_edges[j][1] & 1) return -1;
   int cost = 0;
-  for (int i = 0; i < hole.degree; ++i) cost += std::abs(hole.valence[i] + t.valence_change[i] - 6);
+  for (int i = 0; i < hole.degree; ++i) {
+    int x = offset[i] + t.valence_change[i];
+    cost += x < 0 ? -x : x;
+  }
   return cost;
 }
 
+}  // namespace
+
+int retriangulation_cost(const PatchHole& hole, int candidate) {
+  if (hole.closed && hole.degree == 3 && hole.ring_triangle_exists) return -1;
+  int offset[kMaxPatchDegree];
+  for (int i = 0; i < hole.degree; ++i) offset[i] = hole.valence[i] - 6;
+  return cost_of(hole, retriangulation(hole.degree, hole.closed, candidate), offset);
+}
+
 int choose_retriangulation(const PatchHole& hole) {
+  const int n = retriangulation_count(hole.degree, hole.closed);
+  if (n == 0 || (hole.closed && hole.degree == 3 && hole.ring_triangle_exists)) return -1;
+  const Retriangulation* candidates = table().candidates[hole.degree][hole.closed ? 1 : 0];
+  int offset[kMaxPatchDegree];
+  for (int i = 0; i < hole.degree; ++i) offset[i] = hole.valence[i] - 6;
   int best = -1, best_cost = 0;
-  int n = retriangulation_count(hole.degree, hole.closed);
   for (int c = 0; c < n; ++c) {
-    int cost = retriangulation_cost(hole, c);
+    int cost = cost_of(hole, candidates[c], offset);
     if (cost >= 0 && (best < 0 || cost < best_cost)) best = c, best_cost = cost;
   }
   return best;

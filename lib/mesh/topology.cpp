@@ -15,7 +15,8 @@ void build_vertex_faces(const uint32_t* indices, size_t triangle_count, uint32_t
   for (uint32_t v = 0; v < vertex_count; ++v) out.offsets[v + 1] += out.offsets[v];
   out.faces.resize(triangle_count * 3);
   // Fill in triangle order using the offsets as cursors, then shift them back.
-  for (size_t i = 0; i < triangle_count * 3; ++i) out.faces[out.offsets[indices[i]]++] = uint32_t(i / 3);
+  for (size_t f = 0; f < triangle_count; ++f)
+    for (int c = 0; c < 3; ++c) out.faces[out.offsets[indices[3 * f + c]]++] = uint32_t(f);
   for (uint32_t v = vertex_count; v > 0; --v) out.offsets[v] = out.offsets[v - 1];
   out.offsets[0] = 0;
 }
