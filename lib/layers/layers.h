@@ -11,7 +11,11 @@
 namespace strata {
 
 struct DecomposeOptions {
-  // Number of layers L >= 1 (1 = everything is base layer), or 0 for automatic.
+  // Number of layers L, 1..255 (1 = everything is base layer), or 0 for automatic. An explicit L
+  // always gives L layers; rounds that find nothing to remove give empty layers.
+  // Automatic: peel rounds while there are fewer than 12 layers, the remaining connectivity has at
+  // least 32 vertices, and the round removes at least 5% of them (a round removing fewer is
+  // dropped and ends the decomposition).
   int layer_count = 0;
 };
 
@@ -24,8 +28,14 @@ struct Layers {
   std::vector<std::vector<uint32_t>> vertices;
   // Prediction neighbourhood of every vertex, as CSR: neighbours of v are
   // neighbour_vertices[neighbour_offsets[v] .. neighbour_offsets[v+1]).
-  // Layer > 1: the 1-ring at removal time, counter-clockwise, from a fixed start vertex.
-  // Base layer: its 1-ring neighbours that come earlier in the base traversal (may be empty).
+  // Layer > 1: the 1-ring at removal time (in LOD l), counter-clockwise (triangle v r_i r_{i+1}),
+  // 3..6 vertices. An interior ring starts at its lowest-index vertex; a boundary ring starts at
+  // r_0 such that v -> r_0 is a boundary edge (the open fan runs r_0 .. r_{d-1}).
+  // Base layer: its 1-ring neighbours (in LOD 1) that come earlier in the base traversal, in
+  // traversal order (may be empty). The traversal: the LOD-1 triangles in canonical order (each
+  // rotated to start at its smallest index, then sorted), breadth-first over edge-adjacent
+  // triangles from the lowest unvisited one, vertices appended when their triangle is dequeued;
+  // base vertices without triangles follow last, ascending. See layers/base_traversal.h.
   std::vector<uint32_t> neighbour_offsets;
   std::vector<uint32_t> neighbour_vertices;
   // lod_indices[l-1]: triangle list of the simplified connectivity made of V_1..V_l, in original
@@ -38,7 +48,12 @@ struct Layers {
 };
 
 // Decomposes the connectivity (triangle list over vertex_count vertices) into layers.
-// Throws Error on an index out of range.
+// Triangles with a repeated index are dropped first. The result depends only on the multiset of
+// oriented triangles (not on their order or starting corner) and on the vertex numbering: seeds and
+// ring starts use indices, so relabelling the vertices in an order-preserving way gives the same
+// decomposition relabelled, while a general permutation gives another (equally valid) one.
+// Linear time in the number of triangles. Algorithm: layers/decompose.cpp.
+// Throws Error on an index out of range, an index count not a multiple of 3, or a bad layer count.
 Layers decompose(const uint32_t* indices, size_t index_count, uint32_t vertex_count,
                  const DecomposeOptions& options);
 
