@@ -18,9 +18,12 @@ inline bool have_data(const std::string& file) {
 }
 inline std::string data_path(const std::string& file) { return std::string(STRATA_DATA_DIR) + "/" + file; }
 
-// A fresh directory under the build tree for one test's output files.
+// A fresh directory under the build tree for one test's output files, named after the running
+// test too, so tests that ctest runs in parallel never share one.
 inline std::string scratch_dir(const std::string& name) {
-  std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/gltf/" + name;
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "none";
+  std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/gltf/" + test + "/" + name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
