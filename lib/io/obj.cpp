@@ -21,6 +21,24 @@ MeshFrame parse_obj(std::string_view text, const std::string& what) {
   };
   std::vector<Corner> corners;
   std::vector<uint32_t> polygon_sizes;
+  {
+    // Counting the statements first saves the repeated growth of the big arrays (most of the
+    // time on large files). The counts are bounded by the text size.
+    size_t v = 0, f = 0;
+    for (size_t start = 0; start < text.size();) {
+      if (start + 1 < text.size() && text[start + 1] == ' ') {
+        if (text[start] == 'v') ++v;
+        if (text[start] == 'f') ++f;
+      }
+      const size_t end = text.find('\n', start);
+      if (end == std::string_view::npos) break;
+      start = end + 1;
+    }
+    frame.positions.reserve(v * 3);
+    polygon_sizes.reserve(f);
+    corners.reserve(f * 3);
+    frame.indices.reserve(f * 3);
+  }
   detail::LineReader lines(text);
   std::string_view line;
   while (lines.next(line)) {

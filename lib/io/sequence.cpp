@@ -127,8 +127,14 @@ MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps, c
       if (!frame.object_name.empty()) s.name = frame.object_name;
       s.vertex_count = frame.vertex_count();
       s.indices = std::move(frame.indices);
-      // Bounded: every later frame must have exactly as many positions as this file held.
-      s.positions.reserve(frame.positions.size() * paths.size());
+      // Room for all frames, but never more than the files can hold (a coordinate takes at least
+      // 2 bytes of text), so a long list of tiny bad files cannot make us allocate much.
+      uintmax_t text_bytes = 0;
+      for (const std::string& p : paths) {
+        const uintmax_t size = fs::file_size(p, ec);
+        if (!ec) text_bytes += size;
+      }
+      s.positions.reserve(size_t(std::min<uintmax_t>(uintmax_t(frame.positions.size()) * paths.size(), text_bytes / 2)));
     } else {
       if (frame.vertex_count() != s.vertex_count)
         throw Error(paths[f] + ": " + std::to_string(frame.vertex_count()) + " vertices, but the first frame (" +

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 
 #include "common/error.h"
 
@@ -75,10 +74,15 @@ std::string where(const std::string& what, size_t line) { return what + ":" + st
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream content;
-  content << in.rdbuf();
+  // Read in large blocks: the file's size is not trusted (it may change or be a pipe).
+  std::string content;
+  char block[1 << 16];
+  while (in) {
+    in.read(block, sizeof(block));
+    content.append(block, size_t(in.gcount()));
+  }
   if (in.bad()) throw Error(path + ": read error");
-  return content.str();
+  return content;
 }
 
 }  // namespace strata::io::detail
