@@ -19,6 +19,7 @@ struct CodecFlags {
   uint32_t keyframe = 0;
   std::string predictor = "auto";
   int threads = 1;
+  double rdo = EncodeOptions{}.rdo_lambda;
 
   void add_to(CLI::App& cmd) {
     cmd.add_option("-q,--bits", bits, "quantization: step = frame-0 bounding-box diagonal / 2^BITS")->check(CLI::Range(1, 30));
@@ -30,6 +31,8 @@ struct CodecFlags {
     cmd.add_option("--keyframe", keyframe, "intra frame and fresh models every N frames (0: none)");
     cmd.add_option("--predictor", predictor, "predictor of layers > 1: linear, nonlinear, or auto (chosen per layer and frame)")
         ->check(CLI::IsMember({"linear", "nonlinear", "auto"}));
+    cmd.add_option("--rdo", rdo, "rate-distortion optimised quantization strength (0: plain rounding); the error bound holds either way")
+        ->check(CLI::Range(0.0, 100.0));
     cmd.add_option("--threads", threads, "encoder threads (segments between key frames run in parallel)")->check(CLI::Range(1, 256));
   }
 
@@ -41,6 +44,7 @@ struct CodecFlags {
     o.keyframe_interval = keyframe;
     o.predictor = predictor == "linear" ? PredictorMode::linear : predictor == "nonlinear" ? PredictorMode::patch : PredictorMode::adaptive;
     o.threads = threads;
+    o.rdo_lambda = rdo;
     return o;
   }
 

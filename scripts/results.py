@@ -1,0 +1,181 @@
+#!/usr/bin/env python3
+"""Regenerates results/README.md and the rate-distortion plots in results/ from measurements.
+
+Usage: scripts/results.py [--strata build/bin/strata] [--data ../shared/data] [--quick]
+
+Runs `strata bench --json` over a quantization sweep for each coder mode on the paper's
+sequences (Chicken, Cow), interpolates bpvf at the paper's KG points (log-KG linear), and
+measures single-thread encode/decode throughput. Everything printed comes from this run.
+"""
+import argparse, json, math, os, platform, subprocess, sys, datetime
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+# name, description, bench flags
+MODES = [
+    ("SRPC", "single resolution (1 layer, linear, I P P)", ["--layers", "1", "--order", "lopc", "--predictor", "linear"]),
+    ("LOLPC", "layered, linear, I P P", ["--order", "lopc", "--predictor", "linear"]),
+    ("LOPC", "layered, predictor choice, I P P", ["--order", "lopc", "--predictor", "auto"]),
+    ("LBLPC", "layered, linear, bi-directional (paper sec. 4)", ["--order", "lbpc", "--predictor", "linear"]),
+    ("LBPC", "layered, predictor choice, bi-directional", ["--order", "lbpc", "--predictor", "auto"]),
+    ("HB-lin", "layered, linear, hierarchical B (GOP 16)", ["--order", "hier", "--gop", "16", "--predictor", "linear"]),
+    ("HB", "layered, predictor choice, hierarchical B (GOP 16)", ["--order", "hier", "--gop", "16", "--predictor", "auto"]),
+    ("HB-noRDO", "HB without RDO quantization", ["--order", "hier", "--gop", "16", "--predictor", "auto", "--rdo", "0"]),
+    ("HB-auto", "HB with the automatic layer count (strata's default)", ["--layers", "auto", "--order", "hier", "--gop", "16", "--predictor", "auto"]),
+]
+SEQUENCES = [("chicken", 8, 0.02, 8.87, 7.1), ("cow", 6, 0.15, 6.62, 5.3)]
+KG_POINTS = [0.02, 0.15]
+
+
+def bench(strata, path, flags, bits, repeat=1):
+    cmd = [strata, "bench", path, "--json", "--repeat", str(repeat), "-q", str(bits)] + flags
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[0])
+
+
+def interpolate(points, kg):
+    """bpvf at kg, linear in log(KG) between the two sweep points around it; None outside."""
+    pts = sorted((p["kg"], p["bpvf"]) for p in points if p["kg"] > 0)
+    for (k0, b0), (k1, b1) in zip(pts, pts[1:]):
+        if k0 <= kg <= k1:
+            t = math.log(kg / k0) / math.log(k1 / k0) if k1 > k0 else 0
+            return b0 + t * (b1 - b0)
+    return None
+
+
+def svg_plot(title, curves, path, kg_marks):
+    W, H, L, R, T, B = 640, 420, 60, 150, 30, 50
+    xs = [p["kg"] for c in curves.values() for p in c]
+    ys = [p["bpvf"] for c in curves.values() for p in c]
+    x0, x1 = math.log10(min(xs)), math.log10(max(xs))
+    y0, y1 = 0, max(ys) * 1.05
+    X = lambda k: L + (math.log10(k) - x0) / (x1 - x0) * (W - L - R)
+    Y = lambda b: H - B - (b - y0) / (y1 - y0) * (H - T - B)
+    colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"]
+    s = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="11">',
+         f'<rect width="{W}" height="{H}" fill="white"/>',
+         f'<text x="{L}" y="18" font-size="13">{title}</text>',
+         f'<line x1="{L}" y1="{H-B}" x2="{W-R}" y2="{H-B}" stroke="black"/>',
+         f'<line x1="{L}" y1="{T}" x2="{L}" y2="{H-B}" stroke="black"/>',
+         f'<text x="{(L+W-R)/2}" y="{H-12}" text-anchor="middle">KG error (log scale)</text>',
+         f'<text x="14" y="{(T+H-B)/2}" transform="rotate(-90 14 {(T+H-B)/2})" text-anchor="middle">bpvf</text>']
+    for e in range(math.floor(x0), math.ceil(x1) + 1):
+        for m in (1, 2, 5):
+            k = m * 10 ** e
+            if x0 <= math.log10(k) <= x1:
+                s.append(f'<line x1="{X(k):.1f}" y1="{H-B}" x2="{X(k):.1f}" y2="{H-B+4}" stroke="black"/>')
+                s.append(f'<text x="{X(k):.1f}" y="{H-B+16}" text-anchor="middle">{k:g}</text>')
+    step = 2 if y1 > 12 else 1
+    for b in range(0, int(y1) + 1, step):
+        s.append(f'<line x1="{L-4}" y1="{Y(b):.1f}" x2="{W-R}" y2="{Y(b):.1f}" stroke="#eee"/>')
+        s.append(f'<text x="{L-8}" y="{Y(b)+4:.1f}" text-anchor="end">{b}</text>')
+    for k in kg_marks:
+        if x0 <= math.log10(k) <= x1:
+            s.append(f'<line x1="{X(k):.1f}" y1="{T}" x2="{X(k):.1f}" y2="{H-B}" stroke="#999" stroke-dasharray="4 3"/>')
+    for i, (name, pts) in enumerate(curves.items()):
+        pts = sorted(pts, key=lambda p: p["kg"])
+        c = colors[i % len(colors)]
+        d = " ".join(f'{X(p["kg"]):.1f},{Y(p["bpvf"]):.1f}' for p in pts)
+        s.append(f'<polyline points="{d}" fill="none" stroke="{c}" stroke-width="1.6"/>')
+        for p in pts:
+            s.append(f'<circle cx="{X(p["kg"]):.1f}" cy="{Y(p["bpvf"]):.1f}" r="2.2" fill="{c}"/>')
+        s.append(f'<line x1="{W-R+10}" y1="{T+10+i*16}" x2="{W-R+28}" y2="{T+10+i*16}" stroke="{c}" stroke-width="2"/>')
+        s.append(f'<text x="{W-R+32}" y="{T+14+i*16}">{name}</text>')
+    s.append("</svg>")
+    with open(path, "w") as f:
+        f.write("\n".join(s) + "\n")
+
+
+def machine():
+    cpu = "unknown CPU"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--strata", default=os.path.join(ROOT, "build", "bin", "strata"))
+    ap.add_argument("--data", default=os.path.join(ROOT, "..", "shared", "data"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "results"))
+    ap.add_argument("--quick", action="store_true", help="fewer sweep points (for a smoke run)")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    lines = ["# strata results", "",
+             f"Regenerated by `scripts/results.py` on {datetime.date.today()} on {machine()}.", "",
+             "Rate is bits per vertex per frame (bpvf) of the whole stream: every frame, frame 0 included, every",
+             "layer, the header. Connectivity is not in it (it travels in Draco in the glTF container, see",
+             "issue 5's page). KG is the Karni-Gotsman error of algorithm-notes.md (per-frame, per-axis",
+             "centroid of the original). bpvf at a KG point is interpolated linearly in log(KG) between the",
+             "two sweep points around it. Every mode uses RDO quantization unless named noRDO.", ""]
+    summary = {}
+    for name, layers, kg_target, famc, target in SEQUENCES:
+        path = os.path.join(a.data, name + ".glb")
+        if not os.path.exists(path):
+            lines += [f"({name}.glb not found in {a.data}: skipped)", ""]
+            continue
+        bits_range = range(9, 16) if name == "chicken" else range(7, 13)
+        if a.quick:
+            bits_range = list(bits_range)[::2]
+        curves = {}
+        for mode, desc, flags in MODES:
+            lf = [] if "--layers" in flags else ["--layers", str(layers)]
+            pts = []
+            for bits in bits_range:
+                r = bench(a.strata, path, flags + lf, bits)
+                pts.append(r)
+                print(f"{name} {mode} q{bits}: {r['bpvf']:.3f} bpvf KG {r['kg']:.4f}", file=sys.stderr)
+            curves[mode] = pts
+        svg_plot(f"{name}: rate-distortion ({layers} layers)", curves, os.path.join(a.out, f"rd-{name}.svg"), KG_POINTS)
+        lines += [f"## {name} ({layers} layers)", "", f"![rate-distortion]({'rd-' + name + '.svg'})", "",
+                  "| mode | what | bpvf at KG 0.02 | bpvf at KG 0.15 |", "|---|---|---|---|"]
+        at = {}
+        for mode, desc, _ in MODES:
+            vals = [interpolate(curves[mode], k) for k in KG_POINTS]
+            at[mode] = vals
+            fmt = lambda v: "out of sweep" if v is None else f"{v:.2f}"
+            lines.append(f"| {mode} | {desc} | {fmt(vals[0])} | {fmt(vals[1])} |")
+        ki = KG_POINTS.index(kg_target)
+        best = min((v[ki], m) for m, v in at.items() if v[ki] is not None)
+        summary[name] = (best, famc, target)
+        def gain(a_, b_):
+            return "n/a" if at[a_][ki] is None or at[b_][ki] is None else f"{100 * (1 - at[a_][ki] / at[b_][ki]):.1f}%"
+        lines += ["", f"At KG {kg_target} (the paper's visually lossless point for {name}):", "",
+                  f"- LOPC vs LOLPC: {gain('LOPC', 'LOLPC')} smaller (paper: about 13%)",
+                  f"- LBPC vs LBLPC: {gain('LBPC', 'LBLPC')} smaller (paper: about 15%)",
+                  f"- LBPC vs SRPC: {gain('LBPC', 'SRPC')} smaller (paper: {'17%' if name == 'chicken' else '19%'})",
+                  f"- LOPC vs SRPC: {gain('LOPC', 'SRPC')} smaller (paper: {'5.5%' if name == 'chicken' else '14%'})",
+                  f"- RDO quantization: HB vs HB-noRDO {gain('HB', 'HB-noRDO')} smaller",
+                  f"- best mode {best[1]}: {best[0]:.2f} bpvf; MPEG-4 FAMC layered (best, linear, B=15): {famc} bpvf "
+                  f"(self-contained); target: at most {target}", ""]
+        # Speed, one thread, best of 3, at the mode and step nearest the target point.
+        bits_at = min(curves["HB"], key=lambda p: abs(math.log(p["kg"] / kg_target)))
+        lines += [f"Speed of HB near KG {kg_target} (KG {bits_at['kg']:.4f}, {bits_at['bpvf']:.2f} bpvf): "
+                  f"see the speed table below.", ""]
+    # Speed table
+    lines += ["## Speed (one thread, best of 3 runs)", "",
+              "| sequence | mode | bpvf | KG | encode (M vertex-frames/s) | decode (M vertex-frames/s) |", "|---|---|---|---|---|---|"]
+    for name, q, flags in [("chicken", 13, ["--layers", "8", "--order", "hier", "--predictor", "auto"]),
+                           ("chicken", 13, ["--layers", "8", "--order", "hier", "--predictor", "linear"]),
+                           ("cow", 10, ["--layers", "6", "--order", "hier", "--predictor", "auto"]),
+                           ("dance", 11, ["--order", "hier", "--predictor", "auto"]),
+                           ("dance", 11, ["--order", "hier", "--predictor", "linear"])]:
+        path = os.path.join(a.data, name + ".glb")
+        if not os.path.exists(path):
+            continue
+        r = bench(a.strata, path, flags, q, repeat=3)
+        lines.append(f"| {name} | {' '.join(flags)} -q {q} | {r['bpvf']:.2f} | {r['kg']:.4f} | "
+                     f"{r['encode_vertex_frames_per_second'] / 1e6:.2f} | {r['decode_vertex_frames_per_second'] / 1e6:.2f} |")
+    lines.append("")
+    with open(os.path.join(a.out, "README.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print(os.path.join(a.out, "README.md"))
+
+
+if __name__ == "__main__":
+    main()
