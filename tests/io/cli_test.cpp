@@ -218,6 +218,19 @@ TEST_F(Cli, SamplesRegenerateByteForByte) {
         << sample.file << " differs from a fresh make_samples run: regenerate samples/ (see samples/README.md)";
 }
 
+TEST_F(Cli, SamplesAndImportOutputPassTheGltfValidator) {
+  const std::string script = STRATA_SOURCE_DIR "/scripts/validate-gltf.mjs";
+  if (!fs::exists(STRATA_SOURCE_DIR "/node_modules/gltf-validator") || run("node --version").code != 0)
+    GTEST_SKIP() << "glTF-Validator not installed (run scripts/setup.sh)";
+  io::write_obj_sequence(synth::uv_seam_cylinder(8, 4, 5), path("frames"));
+  ASSERT_EQ(strata("import " + path("frames") + " -o " + path("seam.gltf")).code, 0);
+  std::string files = path("seam.gltf");
+  for (const SampleSpec& sample : kSamples) files += " " STRATA_SOURCE_DIR "/samples/" + std::string(sample.file);
+  const Result r = run("node " + script + " " + files);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 5) << r.out;
+}
+
 TEST_F(Cli, CowObjFramesImportToTheSamePositionsAsCowGlb) {
   const std::string archive = kData + "/cow-obj-frames.tar.xz";
   if (!fs::exists(archive) || !fs::exists(kData + "/cow.glb")) GTEST_SKIP() << "no cow data in " << kData;
