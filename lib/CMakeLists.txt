@@ -42,5 +42,12 @@ strata_module(strata_gltf gltf)
 strata_link(strata_gltf PUBLIC strata_mesh strata_codec nlohmann_json::nlohmann_json PRIVATE TinyGLTF::TinyGLTF
   draco::draco Eigen3::Eigen meshoptimizer::meshoptimizer)
 
+# The glTF container STRATA_morph_compression (Draco + the layered stream) and the public loader.
+strata_module(strata_container container)
+strata_link(strata_container PUBLIC strata_gltf strata_codec strata_layers PRIVATE draco::draco Eigen3::Eigen)
+strata_module(strata_loader loader)
+strata_link(strata_loader PUBLIC strata_container)
+
 add_library(strata INTERFACE)
-target_link_libraries(strata INTERFACE strata_gltf strata_io strata_codec strata_layers strata_metrics strata_synth)
+target_link_libraries(strata INTERFACE strata_loader strata_container strata_gltf strata_io strata_codec strata_layers
+  strata_metrics strata_synth)
