@@ -44,6 +44,8 @@ constexpr size_t kAutoMinVertices = 32;
 constexpr size_t kAutoMinFractionInverse = 20;  // a round must remove >= 5% of the vertices
 constexpr int kMaxLayers = 255;                 // layer_of_vertex is 8 bits
 constexpr uint32_t kNone = ~0u;
+// Keeps every per-round count (corners, neighbour entries, new triangles) within 32 bits.
+constexpr size_t kMaxTriangles = size_t(1) << 28;
 
 struct RoundResult {
   std::vector<uint32_t> triangles;  // the connectivity after the round
@@ -262,6 +264,11 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
   std::fill(visited_.begin(), visited_.end(), 0);
   tagged_.assign(n, 0);
   patches_.clear();
+  // Stamps restart every round (at most one pop and one patch per vertex), so they cannot wrap.
+  std::fill(stamp_.begin(), stamp_.end(), kNone);
+  std::fill(ring_stamp_.begin(), ring_stamp_.end(), kNone);
+  pop_serial_ = 0;
+  serial_ = 0;
   // Two neighbour entries per triangle corner at most.
   if (neighbours_capacity_ < 6 * n) {
     neighbours_capacity_ = 6 * n;
@@ -342,7 +349,6 @@ void Decomposer::run_round(const std::vector<uint32_t>& tris, RoundResult& out) 
   out.ring_size.clear();
   out.rings.clear();
   for (const Patch& patch : patches_) {
-    // serial_ keeps counting across rounds, so stale ring stamps never match.
     if (!remove_patch(tris, patch, serial_++)) continue;
     out.removed.push_back(patch.centre);
     out.ring_size.push_back(patch.degree);
@@ -373,6 +379,9 @@ Layers decompose(const uint32_t* indices, size_t index_count, uint32_t vertex_co
           "layer count " + std::to_string(options.layer_count) + " is out of range (0 = automatic, 1.." +
               std::to_string(kMaxLayers) + ")");
   check_indices(indices, index_count, vertex_count);
+  require(index_count / 3 <= kMaxTriangles, "mesh of " + std::to_string(index_count / 3) +
+                                                " triangles is too large for the layer decomposition (limit 2^28)");
+  require(vertex_count < kNone, "too many vertices for the layer decomposition");
 
   // levels[0] is the input, levels[k] the connectivity after round k.
   std::vector<std::vector<uint32_t>> levels;
