@@ -178,6 +178,11 @@ Checked check(const Document& doc, int index) {
     size_t bound = std::max(largest_backed_count(doc), size_t(1));
     const json* sparse = member(a, "sparse");
     if (sparse) bound = std::max(bound, size_t(get_uint(*sparse, "count", 0, where + ".sparse")));
+    // Also as many elements as the file has buffer bytes (at most 64x the file in zeros): a long
+    // one-hot weights animation stored sparse has far more elements than any vertex accessor.
+    size_t buffer_bytes = 0;
+    for (const auto& b : doc.buffers) buffer_bytes += b.size();
+    bound = std::max(bound, buffer_bytes);
     require(count <= bound, where + ".count " + std::to_string(count) +
                                 " has no bufferView and exceeds every data-backed accessor");
   }

@@ -1,5 +1,6 @@
 // Writing: repacking the buffers, embedding or copying external images, GLB/.gltf output via a
 // temporary file that is renamed when complete.
+#include <cctype>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -118,6 +119,22 @@ void put_u32(std::vector<uint8_t>& out, uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
 }
 
+// A file name as a URI reference: RFC 3986 unreserved characters stay, the rest is %-escaped.
+std::string uri_encode(const std::string& name) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : name) {
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~') {
+      out += char(c);
+    } else {
+      out += '%';
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  return out;
+}
+
 // A temporary name beside the target, so the final rename stays on one file system.
 std::string temporary_name(const std::string& path) { return path + ".strata-tmp"; }
 
@@ -218,7 +235,7 @@ void write_document(const Document& document, const std::string& path, const Wri
         } else {
           std::string bin_name = out_path.stem().string() + ".bin";
           bin_path = (out_path.parent_path() / bin_name).string();
-          doc.json["buffers"][0]["uri"] = bin_name;
+          doc.json["buffers"][0]["uri"] = uri_encode(bin_name);
           temporaries.push_back(temporary_name(bin_path));
           write_bytes(temporaries.back(), {&doc.buffers[0]});
         }

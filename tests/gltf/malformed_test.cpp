@@ -251,5 +251,35 @@ TEST(Malformed, RandomCorruptionNeverCrashes) {
   SUCCEED();
 }
 
+// Every JSON value replaced, one at a time, by values of the wrong type or range: the reader
+// either accepts the file or throws Error (never another exception, a crash or a hang).
+TEST(Malformed, EveryJsonValueMutated) {
+  std::vector<uint8_t> glb = valid_glb();
+  uint32_t json_len = u32(glb, 12);
+  json original = json::parse(glb.begin() + 20, glb.begin() + 20 + json_len);
+  std::vector<json::json_pointer> pointers;
+  json flat = original.flatten();
+  for (auto it = flat.begin(); it != flat.end(); ++it) pointers.emplace_back(it.key());
+  const json replacements[] = {json(-1), json("x"), json(1e30), json(uint64_t(1) << 63), json(nullptr),
+                               json::object(), json::array({1, 2}), json(0), json(3.5)};
+  size_t accepted = 0, refused = 0;
+  for (const auto& pointer : pointers)
+    for (const json& r : replacements) {
+      auto bytes = edited(glb, [&](json& j, std::vector<uint8_t>&) { j[pointer] = r; });
+      try {
+        Document doc = parse_document(bytes.data(), bytes.size(), "", "bad.glb");
+        extract_sequences(doc);
+        write_document(doc, test::scratch_dir("mutated") + "/out.glb");
+        ++accepted;
+      } catch (const Error&) {
+        ++refused;
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << pointer.to_string() << " = " << r.dump() << ": " << e.what();
+      }
+    }
+  EXPECT_GT(refused, 0u);
+  EXPECT_GT(accepted, 0u);
+}
+
 }  // namespace
 }  // namespace strata::gltf

@@ -53,13 +53,53 @@ TEST(Sequence, MakeWriteReadRoundTrip) {
 TEST(Sequence, WriterOutputPassesValidator) {
   MeshSequence s = wave_grid(5, 8);
   std::string dir = scratch_dir("validator");
-  for (const char* name : {"/grid.glb", "/grid.gltf"}) {
+  for (const char* name : {"/grid.glb", "/grid.gltf", "/with space.gltf"}) {
     write_document(make_sequence_document(s), dir + name);
     std::string out;
     int rc = test::run_validator(dir + name, &out);
     if (rc == -1) GTEST_SKIP() << "gltf-validator not installed";
     EXPECT_EQ(rc, 0) << out;
   }
+}
+
+TEST(Sequence, EmbeddedGltfAndNoTemporariesLeft) {
+  MeshSequence s = wave_grid(3, 4);
+  std::string dir = scratch_dir("embedded");
+  WriteOptions options;
+  options.embed_buffers = true;
+  write_document(make_sequence_document(s), dir + "/e.gltf", options);
+  size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    ++files;
+    EXPECT_EQ(entry.path().filename().string(), "e.gltf");
+  }
+  EXPECT_EQ(files, 1u);  // no .bin, no leftover temporary
+  Document doc = read_document(dir + "/e.gltf");
+  EXPECT_EQ(extract_sequences(doc)[0].sequence.frame_count(), 4u);
+  EXPECT_THROW(write_document(doc, dir + "/e.obj"), Error);
+  EXPECT_THROW(write_document(doc, dir + "/no-such-dir/e.glb"), Error);
+}
+
+// Repacking keeps only referenced bufferViews: an orphaned view's bytes are dropped.
+TEST(Sequence, RepackDropsUnreferencedViews) {
+  Document doc = make_sequence_document(wave_grid(3, 3));
+  std::vector<uint8_t> junk(1000, 7);
+  add_buffer_view(doc, junk.data(), junk.size(), 0);
+  size_t views = doc.json["bufferViews"].size();
+  Document packed = repack(doc);
+  EXPECT_EQ(packed.json["bufferViews"].size(), views - 1);
+  EXPECT_EQ(packed.buffers.size(), 1u);
+  EXPECT_LT(packed.buffers[0].size(), doc.buffers[0].size() - 999);
+  EXPECT_EQ(extract_sequences(packed)[0].sequence.positions, extract_sequences(doc)[0].sequence.positions);
+  // A bufferView referenced only from a registered extension path survives.
+  int view = add_buffer_view(doc, junk.data(), junk.size(), 0);
+  doc.json["extensions"]["VENDOR_blob"]["bufferView"] = view;
+  WriteOptions options;
+  options.buffer_view_paths = {"/extensions/VENDOR_blob/bufferView"};
+  Document kept = repack(doc, options);
+  EXPECT_EQ(kept.json["bufferViews"].size(), views);
+  EXPECT_EQ(kept.json["bufferViews"][kept.json["extensions"]["VENDOR_blob"]["bufferView"].get<size_t>()]["byteLength"],
+            1000);
 }
 
 TEST(Sequence, ChickenCounts) {
