@@ -225,3 +225,16 @@ TEST(Codec, ImplausibleFrameCountIsRefusedBeforeDecoding) {
   stream.header.frame_count = 4000000000u;
   EXPECT_THROW(decode_sequence(stream, layers, 3), Error);
 }
+
+TEST(Codec, DecoderRebuildsTheAutomaticDecompositionFromTheLayerCount) {
+  // The encoder may choose the layer count automatically; the decoder only learns L from the
+  // header and calls decompose() with it. Both must give the same decomposition.
+  for (MeshSequence s : {synth::closed_surface(3, 2), synth::cloth_sheet(20, 2), synth::components(2, 2, true)}) {
+    Layers automatic = layers_of(s, 0);
+    Layers explicit_count = layers_of(s, automatic.layer_count);
+    EXPECT_EQ(automatic.layer_of_vertex, explicit_count.layer_of_vertex);
+    EXPECT_EQ(automatic.vertices, explicit_count.vertices);
+    EXPECT_EQ(automatic.neighbour_offsets, explicit_count.neighbour_offsets);
+    EXPECT_EQ(automatic.neighbour_vertices, explicit_count.neighbour_vertices);
+  }
+}
