@@ -35,6 +35,7 @@ find_package(meshoptimizer REQUIRED)
 
 add_subdirectory(lib)
 add_subdirectory(tools)
+add_subdirectory(web)  # the WebAssembly decoder (when emcc is installed) and its C ABI as a native library
 if(STRATA_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

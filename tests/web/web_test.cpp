@@ -1,0 +1,271 @@
+// The browser side (web/): the WebAssembly build of the decoder must decode every stream to the
+// same bytes as this native build, in node and in Chromium.
+//
+// The native side writes each case into a scratch directory: the connectivity, the stream (or a
+// prefix of its layers, or a corrupted copy) and what the native decoder made of it (the frames,
+// or its error message). tests/web/node_equivalence.mjs then decodes the same bytes with the
+// WASM module in node and requires identical bytes / the identical error; tests/web/browser_test.mjs
+// does the same in headless Chromium through the viewer page. Both also time the decode, as does
+// this file, so the test output reports vertex-frames/s for native, node and Chromium.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "codec/codec.h"
+#include "common/error.h"
+#include "gltf/gltf.h"
+#include "layers/layers.h"
+#include "synth/synth.h"
+#include "wasm/strata_wasm.h"
+
+namespace {
+
+using namespace strata;
+
+struct RunResult {
+  int status = -1;
+  std::string output;
+};
+
+RunResult run(const std::string& command) {
+  RunResult r;
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof(buffer), p)) > 0) r.output.append(buffer, n);
+  const int status = pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+bool has_program(const std::string& name) { return run("command -v " + name + " >/dev/null").status == 0; }
+
+std::string source(const std::string& path) { return std::string(STRATA_SOURCE_DIR) + "/" + path; }
+
+void write_file(const std::string& path, const void* data, size_t size) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(static_cast<const char*>(data), std::streamsize(size));
+  ASSERT_TRUE(bool(out)) << "cannot write " << path;
+}
+
+// One decode the WASM build has to reproduce.
+struct Case {
+  std::string name;
+  const MeshSequence* sequence;
+  std::vector<uint8_t> stream;  // possibly a prefix or corrupted
+  uint32_t max_layer;           // 0 = all
+};
+
+struct Writer {
+  std::string dir;
+  std::string manifest;  // one JSON object per line
+
+  // Decodes the case natively through the very C ABI the WASM module exports, and writes the files.
+  void add(const Case& c) {
+    const std::string base = dir + "/" + c.name;
+    write_file(base + ".idx", c.sequence->indices.data(), c.sequence->indices.size() * 4);
+    write_file(base + ".stream", c.stream.data(), c.stream.size());
+    std::string error;
+    std::vector<float> frames;
+    strata_wasm_decoder* d = strata_wasm_create(c.sequence->indices.data(), uint32_t(c.sequence->indices.size()),
+                                                c.sequence->vertex_count, c.stream.data(), uint32_t(c.stream.size()),
+                                                c.max_layer);
+    if (!d) {
+      error = strata_wasm_last_error();
+    } else {
+      const size_t frame = size_t(strata_wasm_vertex_count(d)) * 3;
+      frames.resize(frame * strata_wasm_frame_count(d));
+      for (uint32_t f = 0;; ++f) {
+        const int32_t index = strata_wasm_next(d);
+        if (index == -1) break;
+        if (index < 0) {
+          error = strata_wasm_last_error();
+          break;
+        }
+        ASSERT_EQ(uint32_t(index), f);
+        std::copy(strata_wasm_frame(d), strata_wasm_frame(d) + frame, frames.begin() + std::ptrdiff_t(f * frame));
+      }
+      strata_wasm_free(d);
+    }
+    if (error.empty()) write_file(base + ".f32", frames.data(), frames.size() * 4);
+    std::string escaped;
+    for (char ch : error) {
+      if (ch == '"' || ch == '\\') escaped += '\\';
+      escaped += ch;
+    }
+    manifest += "{\"name\":\"" + c.name + "\",\"vertexCount\":" + std::to_string(c.sequence->vertex_count) +
+                ",\"maxLayer\":" + std::to_string(c.max_layer) + ",\"error\":" +
+                (error.empty() ? std::string("null") : "\"" + escaped + "\"") + "}\n";
+  }
+
+  void finish() { write_file(dir + "/manifest.jsonl", manifest.data(), manifest.size()); }
+};
+
+// The stream cut after chunk `keep` (the header and layers 1..keep only).
+std::vector<uint8_t> prefix(const std::vector<uint8_t>& bytes, uint32_t keep) {
+  size_t header_size = 0;
+  std::vector<uint64_t> sizes;
+  parse_header(bytes.data(), bytes.size(), &header_size, &sizes);
+  size_t end = header_size;
+  for (uint32_t l = 0; l < keep; ++l) end += size_t(sizes[l]);
+  return std::vector<uint8_t>(bytes.begin(), bytes.begin() + std::ptrdiff_t(end));
+}
+
+std::vector<uint8_t> encode_bytes(const MeshSequence& s, int layer_count, const EncodeOptions& o) {
+  DecomposeOptions d;
+  d.layer_count = layer_count;
+  const Layers layers = decompose(s.indices.data(), s.indices.size(), s.vertex_count, d);
+  return serialize(encode_sequence(s, layers, o));
+}
+
+EncodeOptions options(uint32_t group, PredictorMode predictor, uint32_t key, bool rdo) {
+  EncodeOptions o;
+  o.group_size = group;
+  o.predictor = predictor;
+  o.keyframe_interval = key;
+  o.rdo_lambda = rdo ? 0.1 : 0;
+  return o;
+}
+
+// Native decode speed of a stream: best of `runs`, vertex-frames per second.
+double native_vertex_frames_per_second(const MeshSequence& s, const std::vector<uint8_t>& bytes, int runs) {
+  const Stream stream = parse_stream(bytes.data(), bytes.size());
+  DecomposeOptions d;
+  d.layer_count = int(stream.header.layer_count);
+  double best = 1e30;
+  for (int r = 0; r < runs; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Layers layers = decompose(s.indices.data(), s.indices.size(), s.vertex_count, d);
+    const std::vector<float> out = decode_sequence(stream, layers, stream.header.layer_count);
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (t < best) best = t;
+    EXPECT_EQ(out.size(), s.positions.size());
+  }
+  return double(s.vertex_count) * double(stream.header.frame_count) / best;
+}
+
+std::string wasm_module() { return source("web/dist/strata_wasm.mjs"); }
+
+// Skips (returns false) when this machine cannot build the WASM module at all; fails when it can
+// but the build did not produce it.
+bool wasm_available() {
+  if (std::filesystem::exists(wasm_module())) return true;
+  if (!has_program("emcc")) return false;
+  ADD_FAILURE() << "emcc is installed but " << wasm_module() << " was not built (the strata_wasm target)";
+  return false;
+}
+
+MeshSequence first_sequence(const std::string& glb) {
+  return gltf::extract_sequences(gltf::read_document(glb)).at(0).sequence;
+}
+
+// Writes the standard set of cases into dir; returns the native speeds line for the report.
+std::string write_cases(const std::string& dir, bool with_real_data) {
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Writer w{dir, ""};
+  static const MeshSequence sphere = synth::closed_surface(3, 24);
+  static const MeshSequence cloth = synth::cloth_sheet(16, 21);
+  static const MeshSequence parts = synth::components(2, 19, true);
+  static const MeshSequence seam = synth::uv_seam_cylinder(24, 10, 17);
+
+  struct Config {
+    const char* name;
+    EncodeOptions o;
+    int layers;
+  };
+  const Config configs[] = {
+      {"lopc-auto-k0-rdo", options(1, PredictorMode::adaptive, 0, true), 0},
+      {"lbpc-patch-k7-q", options(2, PredictorMode::patch, 7, false), 0},
+      {"hier8-auto-k7-rdo", options(8, PredictorMode::adaptive, 7, true), 0},
+      {"hier4-linear-k5-rdo-L3", options(4, PredictorMode::linear, 5, true), 3},
+      {"lopc-linear-L1", options(1, PredictorMode::linear, 0, false), 1},
+  };
+  const std::pair<const char*, const MeshSequence*> inputs[] = {
+      {"sphere", &sphere}, {"cloth", &cloth}, {"components", &parts}, {"seam", &seam}};
+  for (const auto& [input, seq] : inputs) {
+    for (const Config& c : configs) {
+      const std::vector<uint8_t> bytes = encode_bytes(*seq, c.layers, c.o);
+      const std::string name = std::string(input) + "-" + c.name;
+      w.add({name, seq, bytes, 0});
+      // Coarse decodes, from the stream cut after the layers they need (what a client fetching
+      // only some layers' bufferViews has), and from the whole stream.
+      const uint32_t layers = bytes[5];
+      if (layers > 1) {
+        w.add({name + "-max1", seq, prefix(bytes, 1), 1});
+        w.add({name + "-max" + std::to_string(layers - 1) + "-whole", seq, bytes, layers - 1});
+      }
+    }
+  }
+  // Corrupt and truncated streams: the WASM build must fail with the same message, or decode the
+  // same bytes, as the native one (a deterministic handful; tests/fuzz covers many more natively).
+  {
+    const std::vector<uint8_t> good = encode_bytes(sphere, 0, options(2, PredictorMode::adaptive, 7, true));
+    uint64_t rng = 12345;
+    for (int i = 0; i < 12; ++i) {
+      std::vector<uint8_t> bad = good;
+      rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+      const size_t pos = size_t((rng >> 33) % bad.size());
+      if (i % 3 == 2) {
+        bad.resize(pos);
+      } else {
+        bad[pos] = uint8_t(bad[pos] ^ (1u << ((rng >> 20) & 7)));
+      }
+      w.add({"corrupt-" + std::to_string(i), &sphere, bad, 0});
+    }
+    w.add({"bad-max-layer", &sphere, good, 40});
+  }
+
+  std::string speeds;
+  if (with_real_data) {
+    for (const char* name : {"chicken", "cow"}) {
+      const std::string path = std::string(STRATA_DATA_DIR) + "/" + name + ".glb";
+      if (!std::filesystem::exists(path)) continue;
+      static std::vector<MeshSequence> keep;  // outlives the writer's pointers
+      keep.reserve(2);
+      keep.push_back(first_sequence(path));
+      const MeshSequence& s = keep.back();
+      const std::vector<uint8_t> bytes = encode_bytes(s, 0, EncodeOptions{});
+      w.add({name, &s, bytes, 0});
+      w.add({std::string(name) + "-max2", &s, prefix(bytes, 2), 2});
+      const double vfs = native_vertex_frames_per_second(s, bytes, 3);
+      char line[160];
+      std::snprintf(line, sizeof(line), "native %s: %.2f M vertex-frames/s (decompose + decode, best of 3)\n", name, vfs / 1e6);
+      speeds += line;
+    }
+  }
+  w.finish();
+  return speeds;
+}
+
+TEST(WebWasm, NodeDecodesTheSameBytesAsNative) {
+  if (!has_program("node")) GTEST_SKIP() << "node is not installed";
+  if (!wasm_available()) GTEST_SKIP() << "emcc is not installed (apt-get install emscripten); web/dist not built";
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/web-test/node";
+  const std::string speeds = write_cases(dir, true);
+  std::printf("%s", speeds.c_str());
+  const RunResult r = run("node " + source("tests/web/node_equivalence.mjs") + " " + dir);
+  std::printf("%s", r.output.c_str());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("0 mismatches"), std::string::npos) << r.output;
+}
+
+TEST(WebWasm, DecoderModuleRejectsBadArguments) {
+  if (!has_program("node")) GTEST_SKIP() << "node is not installed";
+  if (!wasm_available()) GTEST_SKIP() << "emcc is not installed (apt-get install emscripten); web/dist not built";
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/web-test/api";
+  write_cases(dir, false);
+  const RunResult r = run("node " + source("tests/web/node_api.mjs") + " " + dir);
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
+}  // namespace
