@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 
 DEBIAN_PACKAGES="build-essential cmake pkg-config libdraco-dev libtinygltf-dev libeigen3-dev \
   libgtest-dev libgmock-dev nlohmann-json3-dev libcli11-dev libbenchmark-dev libmeshoptimizer-dev \
-  gltfpack python3"
+  gltfpack python3 emscripten chromium"
+# emscripten builds the WebAssembly decoder (web/build.sh); chromium runs the browser tests (tests/web).
 
 missing=""
 for p in $DEBIAN_PACKAGES; do
