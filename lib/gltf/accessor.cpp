@@ -66,17 +66,14 @@ Layout layout_of(const std::string& type, int components, size_t csize) {
   return layout_of(components, csize);
 }
 
-// Largest count of any accessor backed by data: bounds accessors without a bufferView, which
-// would otherwise let a tiny file ask for an arbitrarily large zero-filled allocation.
-size_t largest_backed_count(const Document& doc) {
-  size_t best = 0;
-  size_t n = array_size(doc.json, "accessors", doc.name);
-  for (size_t i = 0; i < n; ++i) {
-    const json& a = doc.json["accessors"][i];
-    const json* count = member(a, "count");
-    if (member(a, "bufferView") && count && detail::is_index(*count)) best = std::max(best, count->get<size_t>());
-  }
-  return best;
+// Bound on the count of an accessor without bufferView (zeros, maybe sparse): without one, a tiny
+// file could ask for an arbitrarily large allocation. Such accessors stand in for data of real
+// vertices (e.g. targets a decoder fills in), so their count cannot sensibly exceed the bytes of
+// data the document holds; small ones are always allowed.
+size_t zero_accessor_bound(const Document& doc) {
+  size_t bytes = 0;
+  for (const auto& b : doc.buffers) bytes += b.size();
+  return std::max(bytes, size_t(4096));
 }
 
 struct ViewSpan {
@@ -175,7 +172,7 @@ Checked check(const Document& doc, int index) {
   } else {
     require(!member(a, "byteOffset") || get_uint(a, "byteOffset", 0, where) == 0,
             where + ": byteOffset without bufferView");
-    size_t bound = std::max(largest_backed_count(doc), size_t(1));
+    size_t bound = zero_accessor_bound(doc);
     const json* sparse = member(a, "sparse");
     if (sparse) bound = std::max(bound, size_t(get_uint(*sparse, "count", 0, where + ".sparse")));
     // Also as many elements as the file has buffer bytes (at most 64x the file in zeros): a long
@@ -184,7 +181,7 @@ Checked check(const Document& doc, int index) {
     for (const auto& b : doc.buffers) buffer_bytes += b.size();
     bound = std::max(bound, buffer_bytes);
     require(count <= bound, where + ".count " + std::to_string(count) +
-                                " has no bufferView and exceeds every data-backed accessor");
+                                " has no bufferView and is larger than the document's data can describe");
   }
   c.info.count = size_t(count);
   if (const json* sparse = member(a, "sparse")) {
