@@ -56,6 +56,10 @@ class SequenceDecoder {
   // Same, as grid integers (V*3).
   bool next_grid(int32_t* grid, uint32_t* frame_index);
 
+  // Largest number of bytes the decoder's own buffers (frame slots, local-frame memos, models,
+  // frame order) have held so far: its working memory for a streamed decode.
+  size_t peak_working_bytes() const;
+
  private:
   struct State;
   std::unique_ptr<State> state_;

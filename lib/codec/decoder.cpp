@@ -59,6 +59,7 @@ struct SequenceDecoder::State {
   std::vector<LayerDecoder> decoders;
   std::vector<uint32_t> magnitude;
   size_t next_coded = 0;
+  size_t peak_bytes = 0;
   uint32_t next_display = 0;
   int32_t open_segment = -1;
 
@@ -101,6 +102,16 @@ struct SequenceDecoder::State {
         throw Error("stream corrupt or truncated: layer " + std::to_string(l + 1) + " chunk ends early or holds invalid data (frame " +
                     std::to_string(cf.frame) + ")");
     ++next_coded;
+    peak_bytes = std::max(peak_bytes, working_bytes());
+  }
+
+  size_t working_bytes() const {
+    size_t b = order.capacity() * sizeof(CodedFrame) + last_use.capacity() * 4 + slot_of.capacity() * 4 +
+               emitted.capacity() + magnitude.capacity() * 4 + decoders.capacity() * sizeof(LayerDecoder);
+    for (const auto& s : slots) b += s.capacity() * sizeof(int32_t);
+    for (const auto& c : slot_local) b += c.bytes();
+    for (const auto& d : decoders) b += size_t(d.residuals.contexts()) * 72;  // 36 models of 2 bytes per set
+    return b;
   }
 
   void release() {
@@ -160,6 +171,8 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
 }
 
 SequenceDecoder::~SequenceDecoder() = default;
+
+size_t SequenceDecoder::peak_working_bytes() const { return state_->peak_bytes; }
 
 bool SequenceDecoder::next_grid(int32_t* grid, uint32_t* frame_index) {
   State& s = *state_;

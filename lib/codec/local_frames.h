@@ -23,6 +23,8 @@ class LocalFrameCache {
     state_.assign(vertex_count, kUnknown);
     frames_.resize(vertex_count);
   }
+  size_t bytes() const { return state_.capacity() + frames_.capacity() * sizeof(LocalFrame); }
+
   // Returns the memoised frame of v, or null when degenerate; `compute(LocalFrame&) -> bool`
   // runs the first time only.
   template <class Compute>

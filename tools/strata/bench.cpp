@@ -50,6 +50,18 @@ void run_bench(const BenchArgs& a) {
       t_decode = std::min(t_decode, seconds_since(t0));
     }
     const std::vector<uint8_t> bytes = serialize(stream);
+    // A streamed decode (one output frame buffer): the decoder's own peak working memory.
+    size_t streamed_peak = 0;
+    {
+      std::vector<ChunkView> chunks;
+      for (const auto& c : stream.layer_chunks) chunks.push_back({c.data(), c.size()});
+      SequenceDecoder decoder(stream.header, chunks, layers, stream.header.layer_count);
+      std::vector<float> frame(size_t(s.vertex_count) * 3);
+      uint32_t index = 0;
+      while (decoder.next(frame.data(), &index)) {
+      }
+      streamed_peak = decoder.peak_working_bytes();
+    }
     ErrorMetrics e = compare_positions(s.positions.data(), decoded.data(), s.vertex_count, s.frame_count());
     nlohmann::json j;
     j["input"] = a.input;
@@ -75,6 +87,7 @@ void run_bench(const BenchArgs& a) {
     j["decompose_seconds"] = t_layers;
     j["encode_vertex_frames_per_second"] = double(vf) / t_encode;
     j["decode_vertex_frames_per_second"] = double(vf) / t_decode;
+    j["streamed_decode_peak_bytes"] = streamed_peak;
     if (a.json) {
       std::cout << j.dump() << "\n";
     } else {
@@ -83,7 +96,9 @@ void run_bench(const BenchArgs& a) {
                 << "  stream " << bytes.size() << " bytes, " << j["bpvf"].get<double>() << " bpvf, KG " << e.kg << ", max error "
                 << e.max_abs << "\n"
                 << "  encode " << double(vf) / t_encode / 1e6 << " M vertex-frames/s, decode " << double(vf) / t_decode / 1e6
-                << " M vertex-frames/s (one thread, best of " << a.repeat << ")\n";
+                << " M vertex-frames/s (one thread, best of " << a.repeat << ")\n"
+                << "  streamed decode working memory " << streamed_peak / 1024 << " KiB (" << double(streamed_peak) / s.vertex_count
+                << " bytes per vertex)\n";
     }
   }
 }
