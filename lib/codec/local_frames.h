@@ -7,6 +7,7 @@
 // grid positions: a memo can never change a prediction, only avoid recomputing it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
