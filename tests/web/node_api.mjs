@@ -32,7 +32,7 @@ assert.ok(d.layerCount > 1);
 assert.equal(d.maxLayer, d.layerCount);
 assert.equal(d.layers.length, d.layerCount);
 assert.equal(d.layers.reduce((s, l) => s + l.vertices, 0), vertexCount);
-assert.equal(28 + 8 * d.layerCount + d.layers.reduce((s, l) => s + l.bytes, 0), stream.length);
+assert.equal(32 + 8 * d.layerCount + d.layers.reduce((s, l) => s + l.bytes, 0), stream.length);
 assert.equal(d.predictor, 'adaptive');
 assert.ok(d.step > 0);
 const layerOf = d.layerOfVertex();
@@ -50,7 +50,7 @@ d.free();  // harmless
 throwsStrata(() => d.next(), /freed/);
 
 // Coarse: the base layer only, from the stream cut after chunk 1.
-const cut = 28 + 8 * d.layerCount + d.layers[0].bytes;
+const cut = 32 + 8 * d.layerCount + d.layers[0].bytes;
 const coarse = strata.createDecoder({ indices, vertexCount, stream: stream.subarray(0, cut), maxLayer: 1 });
 const lod = coarse.lodIndices();
 assert.ok(lod.length > 0 && lod.length < indices.length, 'the base connectivity is smaller');
@@ -79,7 +79,7 @@ throwsStrata(() => strata.createDecoder({ indices: other, vertexCount, stream })
 
 // A corrupt chunk fails in next() and stays failed.
 const corrupt = stream.slice();
-for (let i = 28 + 8 * d.layerCount; i < corrupt.length; i += 7) corrupt[i] ^= 0x5a;
+for (let i = 32 + 8 * d.layerCount; i < corrupt.length; i += 7) corrupt[i] ^= 0x5a;
 const bad = strata.createDecoder({ indices, vertexCount, stream: corrupt });
 let message = null;
 try {

@@ -23,10 +23,13 @@ function bytesOf(file) {
   return new Uint8Array(b.buffer, b.byteOffset, b.byteLength);
 }
 
+// All frames, and the vertex-frames actually decoded (the vertices of layers 1..maxLayer).
 function decode(c, indices, stream) {
   const decoder = strata.createDecoder({ indices, vertexCount: c.vertexCount, stream, maxLayer: c.maxLayer });
   try {
-    return decoder.decodeAll();
+    let vertices = 0;
+    for (let l = 0; l < decoder.maxLayer; ++l) vertices += decoder.layers[l].vertices;
+    return { frames: decoder.decodeAll(), vertexFrames: vertices * decoder.frameCount };
   } finally {
     decoder.free();
   }
@@ -40,9 +43,10 @@ for (const c of cases) {
   const indices = new Uint32Array(b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength));
   const stream = bytesOf(base + '.stream');
   let out = null;
+  let vertexFrames = 0;
   let error = null;
   try {
-    out = decode(c, indices, stream);
+    ({ frames: out, vertexFrames } = decode(c, indices, stream));
   } catch (e) {
     if (e.name !== 'StrataError') throw e;  // anything else is a bug in the wrapper
     error = e.message;
@@ -65,16 +69,23 @@ for (const c of cases) {
     console.log(`MISMATCH ${c.name}: ${got.length} vs ${expected.length} bytes, first difference at byte ${first}`);
     continue;
   }
-  // Throughput on the big ones: best of 3 whole decodes (decomposition included, as natively).
-  const vertexFrames = (out.length / 3);
+  // Throughput on the big ones, best of 3: creating the decoder (the decomposition) and decoding
+  // all frames, timed apart as natively.
   if (vertexFrames >= 500000) {
-    let best = Infinity;
+    let bestCreate = Infinity;
+    let bestDecode = Infinity;
     for (let r = 0; r < 3; ++r) {
       const t0 = performance.now();
-      decode(c, indices, stream);
-      best = Math.min(best, performance.now() - t0);
+      const decoder = strata.createDecoder({ indices, vertexCount: c.vertexCount, stream, maxLayer: c.maxLayer });
+      const t1 = performance.now();
+      while (decoder.next() !== null);
+      const t2 = performance.now();
+      decoder.free();
+      bestCreate = Math.min(bestCreate, t1 - t0);
+      bestDecode = Math.min(bestDecode, t2 - t1);
     }
-    console.log(`node wasm ${c.name}: ${(vertexFrames / best / 1e3).toFixed(2)} M vertex-frames/s (decompose + decode, best of 3)`);
+    console.log(`node wasm ${c.name}: decompose ${bestCreate.toFixed(2)} ms, decode ${(vertexFrames / bestDecode / 1e3).toFixed(2)} ` +
+                'M vertex-frames/s (best of 3)');
   }
 }
 console.log(`${cases.length} cases (${errors} expected errors): ${mismatches} mismatches`);

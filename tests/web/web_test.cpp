@@ -136,21 +136,28 @@ EncodeOptions options(uint32_t group, PredictorMode predictor, uint32_t key, boo
   return o;
 }
 
-// Native decode speed of a stream: best of `runs`, vertex-frames per second.
-double native_vertex_frames_per_second(const MeshSequence& s, const std::vector<uint8_t>& bytes, int runs) {
+// Native speed on a stream, best of `runs`: the decomposition (ms) and the decoding of all frames
+// (vertex-frames per second), timed apart as tests/web/node_equivalence.mjs does.
+std::string native_speed(const std::string& name, const MeshSequence& s, const std::vector<uint8_t>& bytes, int runs) {
   const Stream stream = parse_stream(bytes.data(), bytes.size());
   DecomposeOptions d;
   d.layer_count = int(stream.header.layer_count);
-  double best = 1e30;
+  double best_layers = 1e30, best_decode = 1e30;
   for (int r = 0; r < runs; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     const Layers layers = decompose(s.indices.data(), s.indices.size(), s.vertex_count, d);
+    const auto t1 = std::chrono::steady_clock::now();
     const std::vector<float> out = decode_sequence(stream, layers, stream.header.layer_count);
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (t < best) best = t;
+    const auto t2 = std::chrono::steady_clock::now();
+    best_layers = std::min(best_layers, std::chrono::duration<double>(t1 - t0).count());
+    best_decode = std::min(best_decode, std::chrono::duration<double>(t2 - t1).count());
     EXPECT_EQ(out.size(), s.positions.size());
   }
-  return double(s.vertex_count) * double(stream.header.frame_count) / best;
+  const double vertex_frames = double(s.vertex_count) * double(stream.header.frame_count);
+  char line[200];
+  std::snprintf(line, sizeof(line), "native %s: decompose %.2f ms, decode %.2f M vertex-frames/s (best of %d)\n", name.c_str(),
+                best_layers * 1e3, vertex_frames / best_decode / 1e6, runs);
+  return line;
 }
 
 std::string wasm_module() { return source("web/dist/strata_wasm.mjs"); }
@@ -237,10 +244,7 @@ std::string write_cases(const std::string& dir, bool with_real_data) {
       const std::vector<uint8_t> bytes = encode_bytes(s, 0, EncodeOptions{});
       w.add({name, &s, bytes, 0});
       w.add({std::string(name) + "-max2", &s, prefix(bytes, 2), 2});
-      const double vfs = native_vertex_frames_per_second(s, bytes, 3);
-      char line[160];
-      std::snprintf(line, sizeof(line), "native %s: %.2f M vertex-frames/s (decompose + decode, best of 3)\n", name, vfs / 1e6);
-      speeds += line;
+      speeds += native_speed(name, s, bytes, 3);
     }
   }
   w.finish();
