@@ -238,3 +238,27 @@ TEST(Codec, DecoderRebuildsTheAutomaticDecompositionFromTheLayerCount) {
     EXPECT_EQ(automatic.neighbour_vertices, explicit_count.neighbour_vertices);
   }
 }
+
+TEST(Codec, TinyAndDegenerateMeshes) {
+  // One triangle; and vertices with no triangle at all (every vertex is a base vertex with an
+  // empty neighbourhood, coded from itself in the previous frame).
+  for (bool with_triangle : {true, false}) {
+    MeshSequence s;
+    s.vertex_count = 3;
+    if (with_triangle) s.indices = {0, 1, 2};
+    for (int f = 0; f < 5; ++f) {
+      for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) s.positions.push_back(v + 0.1f * float(f));
+      s.times.push_back(float(f) / 30);
+    }
+    Layers layers = layers_of(s, 0);
+    for (uint32_t group : {1u, 2u, 4u}) {
+      EncodeOptions o;
+      o.bits = 12;
+      o.group_size = group;
+      Stream stream = encode_sequence(s, layers, o);
+      std::vector<uint8_t> bytes = serialize(stream);
+      Stream parsed = parse_stream(bytes.data(), bytes.size());
+      expect_within_half_step(s, decode_sequence(parsed, layers, parsed.header.layer_count), step_for_bits(s, 12));
+    }
+  }
+}
