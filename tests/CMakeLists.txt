@@ -3,6 +3,10 @@ include(GoogleTest)
 set(STRATA_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 set(STRATA_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Optional real sequences; tests skip when absent")
 file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+# Folders that only drive separately built tools link just what they use, so that they build while
+# an unrelated module is broken.
+set(STRATA_TEST_LINK_determinism strata_codec strata_synth)
+set(STRATA_TEST_LINK_fuzz strata_common)
 foreach(dir ${test_dirs})
   if(IS_DIRECTORY ${dir})
     get_filename_component(mod ${dir} NAME)
@@ -11,7 +15,9 @@ foreach(dir ${test_dirs})
       add_executable(test_${mod} ${srcs})
       # A module's tests link that module (plus the test-data helpers), so they build even while
       # another module is broken; folders that are not a module (cli, ...) link everything.
-      if(TARGET strata_${mod})
+      if(DEFINED STRATA_TEST_LINK_${mod})
+        target_link_libraries(test_${mod} PRIVATE ${STRATA_TEST_LINK_${mod}})
+      elseif(TARGET strata_${mod})
         target_link_libraries(test_${mod} PRIVATE strata_${mod} strata_synth strata_metrics)
       else()
         target_link_libraries(test_${mod} PRIVATE strata)
@@ -25,3 +31,6 @@ foreach(dir ${test_dirs})
     endif()
   endif()
 endforeach()
+
+# Extra builds of tools/stream_tool (-O0, -O3, clang, ASan) for tests/determinism and tests/fuzz.
+include(${CMAKE_CURRENT_SOURCE_DIR}/determinism/subbuilds.cmake)
