@@ -137,3 +137,23 @@ export class StrataDecoder {
     this.handle = 0;
   }
 }
+
+// Decodes all frames of a stream in one call: { frames (F*V*3 floats), lodIndices, info, wasmMs }.
+// What strata-gltf-plugin.js runs, in the page or in strata-worker.js.
+export async function decodeStream({ indices, vertexCount, stream, maxLayer }) {
+  const strata = await loadStrataDecoder();
+  const t0 = performance.now();
+  const decoder = strata.createDecoder({ indices, vertexCount, stream, maxLayer });
+  try {
+    const frames = decoder.decodeAll();
+    const lodIndices = decoder.lodIndices();
+    const info = {
+      vertexCount: decoder.vertexCount, frameCount: decoder.frameCount, layerCount: decoder.layerCount,
+      maxLayer: decoder.maxLayer, groupSize: decoder.groupSize, keyframeInterval: decoder.keyframeInterval,
+      step: decoder.step, predictor: decoder.predictor, layers: decoder.layers,
+    };
+    return { frames, lodIndices, info, wasmMs: performance.now() - t0 };
+  } finally {
+    decoder.free();
+  }
+}

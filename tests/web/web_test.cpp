@@ -272,4 +272,20 @@ TEST(WebWasm, DecoderModuleRejectsBadArguments) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// The viewer page in headless Chromium: the raw streams written above (and the .glb cases, once
+// written) decode to the native bytes, play, and render. Skips only when chromium or
+// playwright-core is not installed (the script exits 77).
+TEST(WebBrowser, ViewerDecodesPlaysAndRenders) {
+  if (!has_program("node")) GTEST_SKIP() << "node is not installed";
+  if (!wasm_available()) GTEST_SKIP() << "emcc is not installed (apt-get install emscripten); web/dist not built";
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/web-test/browser";
+  const std::string speeds = write_cases(dir, true);
+  std::printf("%s", speeds.c_str());
+  const RunResult r = run("node " + source("tests/web/browser_test.mjs") + " " + dir + " " + dir + "/screenshot.png");
+  std::printf("%s", r.output.c_str());
+  if (r.status == 77) GTEST_SKIP() << r.output;
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("all checks passed"), std::string::npos) << r.output;
+}
+
 }  // namespace

@@ -1,0 +1,226 @@
+// strata-gltf-plugin.js: a three.js GLTFLoader plugin for STRATA_morph_compression
+// (spec/STRATA_morph_compression/README.md).
+//
+//   import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+//   import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
+//   import { StrataPlugin } from './strata-gltf-plugin.js';
+//   const loader = new GLTFLoader();
+//   loader.setDRACOLoader(new DRACOLoader().setDecoderPath('.../three/examples/jsm/libs/draco/gltf/'));
+//   loader.register((parser) => new StrataPlugin(parser, { maxLayer: 0 }));
+//   const gltf = await loader.loadAsync(url);  // gltf.animations play through AnimationMixer as usual
+//
+// How it works: GLTFLoader itself decodes the primitive's KHR_draco_mesh_compression (through the
+// DRACOLoader, in its worker) and creates the geometry with the accessors the extension leaves
+// without bufferView: a zero POSITION and zero morph targets, with the file's exact min/max as
+// bounds. This plugin wraps loadMesh: once the default mesh is built it decodes the layered stream
+// (header + layer bufferViews) over the Draco triangle list with the WebAssembly decoder - in a Web
+// Worker when the primitive is large - and writes frame 0 into POSITION and frame k - frame 0 into
+// morph target k-1. Everything else (materials, skins, the weights animation) is GLTFLoader's.
+//
+// Options:
+//   maxLayer        decode layers 1..maxLayer only (0 = all): a coarser preview on the LOD
+//                   connectivity of those layers (the index is replaced; finer vertices stay at 0
+//                   and are not drawn). Only the header and those layers' bufferViews are read.
+//   worker          'auto' (default: a worker when vertexCount * frameCount >= workerThreshold),
+//                   true or false.
+//   workerThreshold vertex-frames above which 'auto' uses a worker (default 1e6).
+//   keepFrames      keep the decoded frames (F*V*3 floats) in the stats entry, as `frames`
+//                   (default false: the geometry holds base + deltas only).
+//   onStats(stats)  called per decoded primitive with { mesh, primitive, vertexCount, frameCount,
+//                   layerCount, maxLayer, layerBytes[], layerVertices[], decodeMs, inWorker }.
+
+import { BufferAttribute } from 'three';
+import { decodeStream } from './strata-decoder.js';
+
+export const EXTENSION_NAME = 'STRATA_morph_compression';
+const DRACO = 'KHR_draco_mesh_compression';
+
+// Extensions GLTFLoader implements itself or through its bundled plugins (three r150+), for the
+// extensionsRequired check. A required extension outside this list and the registered plugins
+// makes the file unreadable as its author meant it, so loading fails instead of only warning.
+const BUILT_IN = new Set([
+  'KHR_draco_mesh_compression', 'KHR_materials_unlit', 'KHR_texture_transform', 'KHR_mesh_quantization',
+  'KHR_lights_punctual', 'KHR_materials_clearcoat', 'KHR_materials_dispersion', 'KHR_materials_ior',
+  'KHR_materials_sheen', 'KHR_materials_specular', 'KHR_materials_transmission', 'KHR_materials_iridescence',
+  'KHR_materials_anisotropy', 'KHR_materials_emissive_strength', 'KHR_materials_volume', 'KHR_texture_basisu',
+  'KHR_materials_pbrSpecularGlossiness', 'KHR_animation_pointer', 'EXT_texture_webp', 'EXT_texture_avif',
+  'EXT_meshopt_compression', 'EXT_mesh_gpu_instancing', 'KHR_materials_bump',
+]);
+
+function fail(message) {
+  throw new Error(`${EXTENSION_NAME}: ${message}`);
+}
+
+export class StrataPlugin {
+  constructor(parser, options = {}) {
+    this.name = EXTENSION_NAME;
+    this.parser = parser;
+    this.options = { maxLayer: 0, worker: 'auto', workerThreshold: 1e6, keepFrames: false, onStats: null, ...options };
+    this.stats = [];  // one entry per decoded primitive
+  }
+
+  // extensionsRequired, enforced here: GLTFLoader only warns about unknown required extensions.
+  beforeRoot() {
+    const json = this.parser.json;
+    const used = json.extensionsUsed || [];
+    const required = json.extensionsRequired || [];
+    for (const name of required) {
+      if (!used.includes(name)) fail(`extensionsRequired lists ${name}, which extensionsUsed does not`);
+      if (name === EXTENSION_NAME) continue;
+      const known = BUILT_IN.has(name) || this.parser.plugins[name] !== undefined;
+      if (!known) fail(`the file requires the glTF extension ${name}, which this loader does not support`);
+      if (name === DRACO && !this.parser.extensions[DRACO]) {
+        fail('the file requires KHR_draco_mesh_compression: call GLTFLoader.setDRACOLoader() first');
+      }
+    }
+    if (used.includes(EXTENSION_NAME) && !required.includes(EXTENSION_NAME)) {
+      // Without it a viewer would show zero positions: the spec makes it required.
+      fail('STRATA_morph_compression is used but not in extensionsRequired');
+    }
+    return null;
+  }
+
+  loadMesh(meshIndex) {
+    const meshDef = this.parser.json.meshes[meshIndex];
+    const compressed = meshDef.primitives.some((p) => p.extensions && p.extensions[EXTENSION_NAME]);
+    if (!compressed) return null;  // GLTFLoader's own loadMesh
+    return this.parser.loadMesh(meshIndex).then(async (object) => {
+      const meshes = object.isGroup ? object.children : [object];
+      const jobs = [];
+      for (const mesh of meshes) {
+        const a = this.parser.associations.get(mesh);
+        if (!a || a.meshes !== meshIndex || a.primitives === undefined) continue;
+        const primitive = meshDef.primitives[a.primitives];
+        if (!primitive.extensions || !primitive.extensions[EXTENSION_NAME]) continue;
+        jobs.push(this.decodePrimitive(meshIndex, a.primitives, primitive, mesh.geometry));
+      }
+      await Promise.all(jobs);
+      return object;
+    });
+  }
+
+  // Checks the primitive against the spec's Conformance section, decodes it and fills the geometry.
+  async decodePrimitive(meshIndex, primitiveIndex, primitive, geometry) {
+    const json = this.parser.json;
+    const ext = primitive.extensions[EXTENSION_NAME];
+    const where = `mesh ${meshIndex} primitive ${primitiveIndex}`;
+    if (!primitive.extensions[DRACO]) fail(`${where} has no KHR_draco_mesh_compression`);
+    if (primitive.mode !== undefined && primitive.mode !== 4) fail(`${where} is not a triangle list`);
+    const views = json.bufferViews || [];
+    const isView = (i) => Number.isInteger(i) && i >= 0 && i < views.length;
+    if (!isView(ext.header)) fail(`${where}: header is not a bufferView index`);
+    if (!Array.isArray(ext.layers) || ext.layers.length < 1 || ext.layers.length > 32 || !ext.layers.every(isView)) {
+      fail(`${where}: layers must be 1..32 bufferView indices`);
+    }
+    const positionAccessor = json.accessors[primitive.attributes.POSITION];
+    if (!positionAccessor) fail(`${where} has no POSITION accessor`);
+    const vertexCount = positionAccessor.count;
+    const targets = primitive.targets || [];
+    if (!targets.every((t) => t.POSITION !== undefined)) fail(`${where}: a morph target has no POSITION`);
+
+    const position = geometry.attributes.position;
+    const morph = geometry.morphAttributes.position || [];
+    if (!position || position.count !== vertexCount || position.itemSize !== 3) fail(`${where}: bad POSITION attribute`);
+    for (const name in geometry.attributes) {
+      if (geometry.attributes[name].count !== vertexCount) {
+        fail(`${where}: the Draco mesh has ${geometry.attributes[name].count} points, POSITION says ${vertexCount}`);
+      }
+    }
+    if (!geometry.index) fail(`${where}: the Draco mesh has no triangles`);
+
+    // The header, then only the layers to decode: a client never needs the finer bufferViews.
+    const header = await this.parser.getDependency('bufferView', ext.header);
+    const headerBytes = new Uint8Array(header);
+    if (headerBytes.length < 8) fail(`${where}: the header bufferView is too short`);
+    const layerCount = headerBytes[5];
+    if (ext.layers.length !== layerCount) fail(`${where}: ${ext.layers.length} layer bufferViews, the header says ${layerCount}`);
+    // Header layout (spec/bitstream.md 3): 32 bytes, L layer vertex counts, L chunk sizes (u32).
+    const headerSize = 32 + 8 * layerCount;
+    if (headerBytes.length !== headerSize) fail(`${where}: the header bufferView has ${headerBytes.length} bytes, the header ${headerSize}`);
+    const dv = new DataView(headerBytes.buffer, headerBytes.byteOffset, headerBytes.byteLength);
+    for (let l = 0; l < layerCount; ++l) {
+      const length = views[ext.layers[l]].byteLength;
+      const chunk = dv.getUint32(32 + 4 * layerCount + 4 * l, true);
+      if (length !== chunk) fail(`${where}: layer ${l + 1} bufferView has ${length} bytes, the header says ${chunk}`);
+    }
+    const maxLayer = this.options.maxLayer > 0 ? Math.min(this.options.maxLayer, layerCount) : layerCount;
+    const chunks = await Promise.all(ext.layers.slice(0, maxLayer).map((v) => this.parser.getDependency('bufferView', v)));
+    let size = headerBytes.length;
+    for (const c of chunks) size += c.byteLength;
+    const stream = new Uint8Array(size);
+    stream.set(headerBytes, 0);
+    let at = headerBytes.length;
+    for (const c of chunks) {
+      stream.set(new Uint8Array(c), at);
+      at += c.byteLength;
+    }
+
+    const indices = geometry.index.array instanceof Uint32Array ? geometry.index.array : Uint32Array.from(geometry.index.array);
+    const inWorker = this.options.worker === true ||
+      (this.options.worker === 'auto' && typeof Worker !== 'undefined' && vertexCount * (targets.length + 1) >= this.options.workerThreshold);
+    const t0 = performance.now();
+    const result = inWorker ? await decodeInWorker({ indices, vertexCount, stream, maxLayer })
+                            : await decodeHere({ indices, vertexCount, stream, maxLayer });
+    const decodeMs = performance.now() - t0;
+
+    // The header against the JSON: sizes of every bufferView, the informative copies, the targets.
+    const info = result.info;
+    for (const [key, value] of [['vertexCount', info.vertexCount], ['frameCount', info.frameCount], ['layerCount', info.layerCount],
+      ['groupSize', info.groupSize], ['keyframeInterval', info.keyframeInterval]]) {
+      if (ext[key] !== undefined && ext[key] !== value) fail(`${where}: ${key} ${ext[key]} differs from the header's ${value}`);
+    }
+    if (ext.step !== undefined && ext.step !== info.step) fail(`${where}: step ${ext.step} differs from the header's ${info.step}`);
+    if (targets.length !== info.frameCount - 1 || morph.length !== targets.length) {
+      fail(`${where}: ${targets.length} morph targets for ${info.frameCount} frames (want frames - 1)`);
+    }
+
+    // POSITION = frame 0, target k-1 = frame k - frame 0 (binary32: the double difference of two
+    // floats rounds to the same float as a float subtraction would).
+    const frames = result.frames;
+    const n = vertexCount * 3;
+    const base = frames.subarray(0, n);
+    position.array.set(base);
+    position.needsUpdate = true;
+    for (let k = 1; k < info.frameCount; ++k) {
+      const target = morph[k - 1];
+      if (target.count !== vertexCount || target.itemSize !== 3) fail(`${where}: morph target ${k - 1} has the wrong size`);
+      const dst = target.array;
+      const frame = frames.subarray(k * n, (k + 1) * n);
+      for (let i = 0; i < n; ++i) dst[i] = frame[i] - base[i];
+      target.needsUpdate = true;
+    }
+    if (maxLayer < layerCount) geometry.setIndex(new BufferAttribute(result.lodIndices, 1));
+    geometry.userData.strata = { frames: info.frameCount, maxLayer, layerCount };
+
+    const stats = {
+      mesh: meshIndex, primitive: primitiveIndex, vertexCount, frameCount: info.frameCount, layerCount, maxLayer,
+      layerBytes: info.layers.map((l) => l.bytes), layerVertices: info.layers.map((l) => l.vertices),
+      headerBytes: headerBytes.length, decodeMs, wasmDecodeMs: result.wasmMs, inWorker,
+    };
+    if (this.options.keepFrames) stats.frames = frames;
+    this.stats.push(stats);
+    if (this.options.onStats) this.options.onStats(stats);
+  }
+}
+
+function decodeHere(job) {
+  return decodeStream(job);
+}
+
+// One module worker per decode: primitives decode in parallel, and the page stays responsive.
+export function decodeInWorker(job) {
+  return new Promise((resolve, reject) => {
+    const worker = new Worker(new URL('./strata-worker.js', import.meta.url), { type: 'module' });
+    worker.onmessage = (event) => {
+      worker.terminate();
+      if (event.data.error) reject(new Error(`${EXTENSION_NAME}: ${event.data.error}`));
+      else resolve(event.data.result);
+    };
+    worker.onerror = (event) => {
+      worker.terminate();
+      reject(new Error(`${EXTENSION_NAME}: worker failed: ${event.message || 'unknown error'}`));
+    };
+    // Copies (not transfers) the inputs: the index array still belongs to the geometry.
+    worker.postMessage(job);
+  });
+}
