@@ -61,6 +61,7 @@ class SequenceDecoder {
   size_t peak_working_bytes() const;
 
  private:
+  const std::vector<int32_t>* advance(uint32_t* frame_index);
   struct State;
   std::unique_ptr<State> state_;
 };

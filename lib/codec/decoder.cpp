@@ -174,30 +174,32 @@ SequenceDecoder::~SequenceDecoder() = default;
 
 size_t SequenceDecoder::peak_working_bytes() const { return state_->peak_bytes; }
 
-bool SequenceDecoder::next_grid(int32_t* grid, uint32_t* frame_index) {
+// Decodes until the next display frame is available; returns its slot (still valid until the
+// next decode: release() only marks slots free), or null after the last frame.
+const std::vector<int32_t>* SequenceDecoder::advance(uint32_t* frame_index) {
   State& s = *state_;
-  if (s.next_display >= s.header.frame_count) return false;
+  if (s.next_display >= s.header.frame_count) return nullptr;
   const uint32_t d = s.next_display;
   while (s.slot_of[d] < 0) s.decode_one();
-  const std::vector<int32_t>& src = s.slots[size_t(s.slot_of[d])];
-  std::copy(src.begin(), src.end(), grid);
+  const std::vector<int32_t>* slot = &s.slots[size_t(s.slot_of[d])];
   if (frame_index) *frame_index = d;
   s.emitted[d] = 1;
   ++s.next_display;
   s.release();
+  return slot;
+}
+
+bool SequenceDecoder::next_grid(int32_t* grid, uint32_t* frame_index) {
+  const std::vector<int32_t>* slot = advance(frame_index);
+  if (!slot) return false;
+  std::copy(slot->begin(), slot->end(), grid);
   return true;
 }
 
 bool SequenceDecoder::next(float* positions, uint32_t* frame_index) {
-  State& s = *state_;
-  if (s.next_display >= s.header.frame_count) return false;
-  const uint32_t d = s.next_display;
-  while (s.slot_of[d] < 0) s.decode_one();
-  dequantize_frame(s.slots[size_t(s.slot_of[d])].data(), s.header.vertex_count, s.header.step, positions);
-  if (frame_index) *frame_index = d;
-  s.emitted[d] = 1;
-  ++s.next_display;
-  s.release();
+  const std::vector<int32_t>* slot = advance(frame_index);
+  if (!slot) return false;
+  dequantize_frame(slot->data(), state_->header.vertex_count, state_->header.step, positions);
   return true;
 }
 
