@@ -6,7 +6,7 @@ file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 # Folders that only drive separately built tools link just what they use, so that they build while
 # an unrelated module is broken.
 set(STRATA_TEST_LINK_determinism strata_codec strata_synth)
-set(STRATA_TEST_LINK_fuzz strata_common)
+set(STRATA_TEST_LINK_fuzz strata_codec strata_synth)
 foreach(dir ${test_dirs})
   if(IS_DIRECTORY ${dir})
     get_filename_component(mod ${dir} NAME)

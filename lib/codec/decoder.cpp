@@ -208,9 +208,14 @@ std::vector<float> decode_sequence(const Stream& stream, const Layers& layers, u
   for (const auto& c : stream.layer_chunks) chunks.push_back({c.data(), c.size()});
   SequenceDecoder decoder(stream.header, chunks, layers, max_layer);
   const size_t frame_size = size_t(stream.header.vertex_count) * 3;
-  std::vector<float> out(frame_size * stream.header.frame_count);
+  // The output grows with the frames actually decoded. The header's frame count is bounded only
+  // by 4096 vertex-frames per stream byte, so sizing the output from it up front would let a
+  // corrupt header ask for 49152 bytes per stream byte before the decoder finds the data short.
+  std::vector<float> out;
+  out.reserve(std::min(frame_size * stream.header.frame_count, size_t(1) << 24));
+  std::vector<float> frame(frame_size);
   uint32_t index = 0;
-  for (uint32_t f = 0; f < stream.header.frame_count; ++f) decoder.next(out.data() + f * frame_size, &index);
+  while (decoder.next(frame.data(), &index)) out.insert(out.end(), frame.begin(), frame.end());
   return out;
 }
 

@@ -377,7 +377,7 @@ Mutation mutate(const std::vector<uint8_t>& original, size_t header_size, uint32
   m.streaming = rng.below(2) == 0;
   std::vector<uint8_t>& b = m.bytes;
   const size_t size = b.size();
-  switch (index % 8) {
+  switch (index % 11) {
     case 0:
       m.what = "bits";
       flip_bits(b, 0, rng, m.what);
@@ -435,6 +435,73 @@ Mutation mutate(const std::vector<uint8_t>& original, size_t header_size, uint32
       const int fill = int(rng.below(3));
       for (size_t i = pos; i < pos + n && i < size; ++i) b[i] = fill == 0 ? 0 : fill == 1 ? 0xFF : uint8_t(rng.next());
       m.what = "burst @" + std::to_string(pos) + " x" + std::to_string(n) + " fill " + std::to_string(fill);
+      break;
+    }
+    case 8: {
+      // A header that passes every check but does not describe the chunks: another frame order,
+      // predictor, frame count or step. Decoding must run (or stop) on garbage safely.
+      m.what = "plausible header";
+      const uint32_t frames = get_u32(b, 12);
+      for (size_t n = 1 + rng.below(2), i = 0; i < n; ++i) {
+        const size_t field = rng.below(5);
+        if (field == 0) {
+          b[6] = uint8_t(rng.below(3));
+          m.what += " predictor=" + std::to_string(b[6]);
+        } else if (field == 1) {
+          const uint32_t g = rng.below(2) ? uint32_t(1) << rng.below(11) : uint32_t(1 + rng.below(1024));
+          set_u32(b, 16, g);
+          m.what += " group=" + std::to_string(g);
+        } else if (field == 2) {
+          const uint32_t k = uint32_t(rng.below(size_t(frames) + 2));
+          set_u32(b, 20, k);
+          m.what += " keyframe=" + std::to_string(k);
+        } else if (field == 3) {
+          const uint32_t choices[] = {1, 2, frames - 1, frames + 1, frames + 7, frames * 2, frames * 16};
+          const uint32_t f = std::max<uint32_t>(1, choices[rng.below(7)]);
+          set_u32(b, 12, f);
+          m.what += " frames=" + std::to_string(f);
+        } else {
+          double step;
+          std::memcpy(&step, b.data() + 24, 8);
+          const double scales[] = {1e-300, 1e-30, 0.5, 2, 1e30, 1e300};
+          step *= scales[rng.below(6)];
+          if (!(step > 0 && std::isfinite(step))) step = std::numeric_limits<double>::max();
+          std::memcpy(b.data() + 24, &step, 8);
+          m.what += " step=" + std::to_string(step);
+        }
+      }
+      if (rng.below(2)) flip_bits(b, header_size, rng, m.what);
+      break;
+    }
+    case 9: {
+      // Well-formed layout, wrong content: one layer chunk replaced by a copy of another (the
+      // chunk table adjusted), so every segment table and range coder starts on foreign bytes.
+      const size_t to = rng.below(layer_count), from = rng.below(layer_count);
+      std::vector<std::vector<uint8_t>> chunks;
+      size_t pos = header_size;
+      for (uint64_t c : chunk_sizes) {
+        chunks.emplace_back(original.begin() + std::ptrdiff_t(pos), original.begin() + std::ptrdiff_t(pos + size_t(c)));
+        pos += size_t(c);
+      }
+      chunks[to] = chunks[from];
+      b.resize(header_size);
+      set_u32(b, 32 + 4 * (size_t(layer_count) + to), uint32_t(chunks[to].size()));
+      for (const auto& c : chunks) b.insert(b.end(), c.begin(), c.end());
+      m.what = "chunk " + std::to_string(to + 1) + " := chunk " + std::to_string(from + 1);
+      break;
+    }
+    case 10: {
+      // Key frames and group size moved to other valid values, chunks untouched: the segment
+      // tables are then read at the wrong granularity.
+      const uint32_t frames = get_u32(b, 12);
+      const uint32_t k = uint32_t(1 + rng.below(size_t(frames)));
+      set_u32(b, 20, k);
+      m.what = "keyframe=" + std::to_string(k);
+      if (rng.below(2)) {
+        const uint32_t g = uint32_t(1) << rng.below(6);
+        set_u32(b, 16, g);
+        m.what += " group=" + std::to_string(g);
+      }
       break;
     }
     default: {
