@@ -54,8 +54,20 @@ void decode_primitive(Document& doc, json& primitive, const std::string& where) 
   size_t offset = size_t(get_uint(view, "byteOffset", 0, where));
   size_t length = size_t(view["byteLength"].get<uint64_t>());
 
+  // Draco 1.5.5 refuses sequential compressed connectivity unless 3 bytes per face follow it
+  // (draco #1013, fixed in 1.5.7); a valid stream never reads past its end, so decode a copy
+  // padded with zeros (bounded: no Draco mesh codes more than 64 indices per byte).
+  std::vector<char> padded(buffer.data() + offset, buffer.data() + offset + length);
+  if (const json* ind = member(primitive, "indices")) {
+    size_t accessor_count = array_size(doc.json, "accessors", doc.name);
+    if (detail::is_index(*ind) && ind->get<uint64_t>() < accessor_count) {
+      const json* count = member(doc.json["accessors"][ind->get<size_t>()], "count");
+      if (count && detail::is_index(*count) && count->get<uint64_t>() <= 64 * uint64_t(length))
+        padded.resize(length + count->get<size_t>() + 64, 0);
+    }
+  }
   draco::DecoderBuffer input;
-  input.Init(reinterpret_cast<const char*>(buffer.data() + offset), length);
+  input.Init(padded.data(), padded.size());
   draco::Decoder decoder;
   auto decoded = decoder.DecodeMeshFromBuffer(&input);
   require(decoded.ok(), where + ": Draco decoding failed: " + decoded.status().error_msg_string());

@@ -8,6 +8,7 @@
 
 #include "command.h"
 #include "common/error.h"
+#include "container/container.h"
 #include "gltf/document.h"
 #include "gltf/sequence.h"
 #include "io/io.h"
@@ -43,7 +44,7 @@ Loaded load(const std::string& path) {
     return l;
   }
   const gltf::Document document = gltf::read_document(path);
-  l.primitives = gltf::extract_sequences(document);
+  l.primitives = container::read_sequences(document);  // plain or STRATA_morph_compression
   require(!l.primitives.empty(), path + ": no mesh primitive with POSITION morph targets");
   l.bytes = fs::file_size(path);
   if (document.json.contains("buffers") && document.json["buffers"].is_array())

@@ -1,11 +1,44 @@
-// strata decode: not built yet (see the issue that owns this command).
+// strata decode IN -o OUT: a STRATA_morph_compression file back to standard glTF with float
+// morph targets (and regenerated NORMAL targets), optionally only layers 1..l.
+#include <iostream>
+
 #include "command.h"
+#include "common/error.h"
+#include "container/container.h"
+#include "gltf/document.h"
 
 namespace strata::cli {
+namespace {
+
+struct DecodeArgs {
+  std::string input;
+  std::string output;
+  uint32_t max_layer = 0;
+  bool no_normals = false;
+};
+
+void run_decode(const DecodeArgs& a) {
+  require(a.output != a.input, "the output must not be the input");
+  gltf::Document doc = gltf::read_document(a.input);
+  require(container::is_compressed(doc), a.input + ": does not use " + std::string(container::kExtensionName));
+  container::DecodeOptions o;
+  o.max_layer = a.max_layer;
+  o.normals = !a.no_normals;
+  gltf::Document out = container::decode_document(doc, o);
+  gltf::write_document(out, a.output);
+}
+
+}  // namespace
 
 void add_decode_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("decode", "(not implemented yet)");
-  cmd->callback([] { run_guarded("decode", [] { throw std::runtime_error("not implemented yet"); }); });
+  auto args = std::make_shared<DecodeArgs>();
+  auto* cmd = app.add_subcommand("decode", "Decode a STRATA_morph_compression file into standard glTF (float morph targets)");
+  cmd->add_option("input", args->input, "compressed .glb or .gltf")->required();
+  cmd->add_option("-o,--output", args->output, "output .glb or .gltf")->required();
+  cmd->add_option("--max-layer", args->max_layer, "decode only layers 1..l: the coarser mesh sequence on its own connectivity")
+      ->check(CLI::Range(1, 32));
+  cmd->add_flag("--no-normals", args->no_normals, "do not regenerate NORMAL morph targets");
+  cmd->callback([args] { run_guarded("decode", [&] { run_decode(*args); }); });
 }
 
 }  // namespace strata::cli

@@ -12,6 +12,7 @@
 
 #include "command.h"
 #include "common/error.h"
+#include "container/container.h"
 #include "gltf/gltf.h"
 
 namespace strata::cli {
@@ -68,7 +69,10 @@ std::string human_bytes(uint64_t b) {
 
 void run(const InfoArgs& args) {
   gltf::Document doc = gltf::read_document(args.file);
-  std::vector<gltf::SequencePrimitive> sequences = gltf::extract_sequences(doc);
+  // Compressed files: the sequences as decoded, plus the extension's own numbers.
+  std::vector<gltf::SequencePrimitive> sequences = container::read_sequences(doc);
+  std::map<std::pair<int, int>, container::CompressedInfo> compressed;
+  for (auto& c : container::list_compressed(doc)) compressed[{c.mesh, c.primitive}] = c;
   std::map<std::pair<int, int>, const gltf::SequencePrimitive*> by_primitive;
   for (const auto& sp : sequences) by_primitive[{sp.mesh, sp.primitive}] = &sp;
 
@@ -120,6 +124,19 @@ void run(const InfoArgs& args) {
         out["frames"] = 1;
         out["duration"] = 0.0;
       }
+      if (auto c = compressed.find({int(m), int(p)}); c != compressed.end()) {
+        const StreamHeader& h = c->second.header;
+        out["compression"] = {{"extension", container::kExtensionName},
+                              {"layers", h.layer_count},
+                              {"frames", h.frame_count},
+                              {"step", h.step},
+                              {"frame_order", h.group_size == 1 ? "lopc" : h.group_size == 2 ? "lbpc" : "hier"},
+                              {"group_size", h.group_size},
+                              {"keyframe_interval", h.keyframe_interval},
+                              {"layer_vertices", h.layer_vertex_counts},
+                              {"header_bytes", c->second.header_bytes},
+                              {"layer_bytes", c->second.layer_bytes}};
+      }
       out["bytes"] = {{"indices", view_bytes(doc, index_acc)},
                       {"base", view_bytes(doc, base_acc)},
                       {"targets", view_bytes(doc, target_acc)},
@@ -154,6 +171,18 @@ void run(const InfoArgs& args) {
     std::cout << "\n    bytes: indices " << human_bytes(p["bytes"]["indices"]) << ", base "
               << human_bytes(p["bytes"]["base"]) << ", targets " << human_bytes(p["bytes"]["targets"])
               << ", other attributes " << human_bytes(p["bytes"]["other_attributes"]) << "\n";
+    if (p.contains("compression")) {
+      const json& c = p["compression"];
+      uint64_t stream = c["header_bytes"].get<uint64_t>();
+      for (const json& b : c["layer_bytes"]) stream += b.get<uint64_t>();
+      std::cout << "    " << container::kExtensionName << ": " << c["layers"] << " layers, " << c["frames"]
+                << " frames, step " << c["step"].get<double>() << ", frame order " << c["frame_order"].get<std::string>()
+                << " (group " << c["group_size"] << ", key frames every " << c["keyframe_interval"] << ")"
+                << ", stream " << human_bytes(stream) << " (header " << c["header_bytes"] << " B; per layer";
+      for (size_t l = 0; l < c["layer_bytes"].size(); ++l)
+        std::cout << (l ? ", " : " ") << human_bytes(c["layer_bytes"][l]) << " (" << c["layer_vertices"][l] << " v)";
+      std::cout << ")\n";
+    }
   }
 }
 

@@ -1,0 +1,114 @@
+// The STRATA_morph_compression container (spec/STRATA_morph_compression/README.md): a glTF
+// document whose POSITION morph targets are coded as a layered stream, with the primitive's
+// connectivity and static attributes in KHR_draco_mesh_compression.
+//
+// encode_document turns a plain document (as gltf::read_document returns it) into a compressed
+// one; decode_document turns a compressed document (Draco already decoded by the gltf reader)
+// back into standard glTF with float morph targets. Everything the container does not code
+// (materials, skins, other animations, extras, unknown extensions) passes through untouched.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "codec/codec.h"
+#include "codec/stream.h"
+#include "gltf/document.h"
+#include "gltf/sequence.h"
+#include "layers/layers.h"
+
+namespace strata::container {
+
+constexpr const char* kExtensionName = "STRATA_morph_compression";
+constexpr const char* kDracoName = "KHR_draco_mesh_compression";
+
+struct ContainerOptions {
+  EncodeOptions codec;        // step/bits, frame order, predictor, threads, RDO
+  DecomposeOptions layers;    // layer count (0 = automatic)
+  // > 0: ignore codec.step/bits and search, per compressed primitive, the coarsest step whose
+  // KG error (metrics.h, percent) is at most this value, running the real encoder and decoder.
+  double target_kg = 0;
+  // Also code primitives without morph targets with KHR_draco_mesh_compression.
+  bool compress_static = true;
+  // Store a weights animation output that is exactly one-hot (the mesh-sequence pattern: one
+  // target at weight 1 per keyframe) as a standard sparse accessor: 1 index + 1 value per keyframe
+  // instead of one float per target and keyframe. Lossless.
+  bool compact_weights = true;
+  // Called with a short progress message (which primitive, which search step); may be empty.
+  std::function<void(const std::string&)> progress;
+};
+
+// What encode_document did to one compressed (animated) primitive.
+struct PrimitiveReport {
+  int mesh = -1;
+  int primitive = -1;
+  uint32_t vertices = 0;
+  uint32_t frames = 0;
+  uint32_t layers = 0;
+  double step = 0;           // the stream's grid step (header.step)
+  double error_bound = 0;    // every decoded coordinate is within this of the original
+  double kg = 0;             // measured on the real decode
+  double max_abs = 0;        // measured on the real decode
+  uint64_t draco_bytes = 0;  // connectivity + static attributes
+  uint64_t header_bytes = 0;
+  std::vector<uint64_t> layer_bytes;
+  int search_steps = 0;      // encoder runs of the target_kg search (0 without it)
+};
+
+struct EncodeResult {
+  gltf::Document document;
+  std::vector<PrimitiveReport> primitives;
+  int static_primitives = 0;        // primitives without targets given KHR_draco
+  int compacted_weight_accessors = 0;
+  uint64_t weights_bytes_before = 0;  // dense output bytes of the compacted accessors
+  uint64_t weights_bytes_after = 0;   // their sparse indices + values
+};
+
+// Compresses every triangle primitive with POSITION morph targets. Throws Error on input it
+// cannot code (targets that are not VEC3 POSITION-compatible, a Draco-incompatible attribute,
+// more than 3x as many vertices as triangles, ...). Needs no file system.
+EncodeResult encode_document(const gltf::Document& document, const ContainerOptions& options);
+
+struct DecodeOptions {
+  uint32_t max_layer = 0;  // 0: all layers; else layers 1..max_layer (coarser mesh, own connectivity)
+  bool normals = true;     // regenerate NORMAL targets (when the primitive has a NORMAL attribute)
+};
+
+// Standard glTF with float morph targets from a compressed document (one that
+// gltf::parse_document/read_document returned: Draco is already decoded there). A document
+// without the extension is returned unchanged. Throws Error on inconsistent extension data.
+gltf::Document decode_document(const gltf::Document& document, const DecodeOptions& options = {});
+
+// The animated primitives of a plain or a compressed document alike (extract_sequences on the
+// decoded document), so compare and info work on compressed files.
+std::vector<gltf::SequencePrimitive> read_sequences(const gltf::Document& document);
+
+// True when the document uses STRATA_morph_compression.
+bool is_compressed(const gltf::Document& document);
+
+// Write options that keep the extension's bufferViews (header and layers) in the repack.
+gltf::WriteOptions write_options();
+
+// The extension's numbers for one compressed primitive (for strata info).
+struct CompressedInfo {
+  int mesh = -1;
+  int primitive = -1;
+  StreamHeader header;
+  uint64_t header_bytes = 0;
+  std::vector<uint64_t> layer_bytes;
+};
+std::vector<CompressedInfo> list_compressed(const gltf::Document& document);
+
+// Area-weighted vertex normals of one frame (V*3 floats out). Vertices at the same position
+// (split vertices of a UV or material seam) share the sum of their face normals, so seams stay
+// invisible; `groups[v]` is the representative of v's position class (see position_groups).
+void vertex_normals(const float* positions, uint32_t vertex_count, const uint32_t* indices, size_t index_count,
+                    const std::vector<uint32_t>& groups, float* normals);
+
+// For each vertex the smallest vertex index with exactly the same position (a total order, so
+// the result is deterministic).
+std::vector<uint32_t> position_groups(const float* positions, uint32_t vertex_count);
+
+}  // namespace strata::container

@@ -1,0 +1,205 @@
+// decode_document: a compressed document (Draco already decoded by the gltf reader) back into
+// standard glTF: POSITION = frame 0 of the stream, one float POSITION delta target per further
+// frame, NORMAL targets regenerated from the decoded positions.
+//
+// With max_layer < L the primitive becomes the coarser mesh of layers 1..max_layer: its LOD
+// connectivity over the vertices of those layers, renumbered in their original order, with
+// every per-vertex accessor (attributes and targets) cut down to them.
+#include <algorithm>
+
+#include "common/error.h"
+#include "container/container.h"
+#include "container/internal.h"
+#include "gltf/accessor.h"
+
+namespace strata::container {
+
+using detail::json;
+
+namespace {
+
+// Cuts a per-vertex accessor down to the kept vertices (in place, new bufferView).
+void subset_accessor(gltf::Document& doc, int index, const std::vector<uint32_t>& kept) {
+  gltf::AccessorInfo info = gltf::accessor_info(doc, index);
+  std::vector<uint8_t> bytes = detail::accessor_bytes(doc, index);
+  size_t element = detail::component_size(info.component_type) * size_t(info.components);
+  std::vector<uint8_t> out(kept.size() * element);
+  for (size_t i = 0; i < kept.size(); ++i)
+    std::copy(bytes.begin() + std::ptrdiff_t(size_t(kept[i]) * element),
+              bytes.begin() + std::ptrdiff_t(size_t(kept[i] + 1) * element), out.begin() + std::ptrdiff_t(i * element));
+  detail::set_raw_data(doc, index, out, kept.size(), 34962);
+  json& a = doc.json["accessors"][size_t(index)];
+  if (info.component_type == 5126 && (a.contains("min") || a.contains("max")))
+    detail::float_min_max(reinterpret_cast<const float*>(out.data()), kept.size(), info.components, &a["min"], &a["max"]);
+  else if (a.contains("min") || a.contains("max")) {
+    // Optional for these attributes; dropped rather than recomputed in stored integer units.
+    a.erase("min");
+    a.erase("max");
+  }
+}
+
+// Rewrites exact min/max of a float accessor that declares them (Draco-quantized attributes no
+// longer match the encoder's input values).
+void refresh_min_max(gltf::Document& doc, int index) {
+  json& a = doc.json["accessors"][size_t(index)];
+  if (a.value("componentType", 0) != 5126 || !(a.contains("min") || a.contains("max"))) return;
+  gltf::AccessorInfo info = gltf::accessor_info(doc, index);
+  std::vector<float> f = gltf::read_accessor_floats(doc, index);
+  detail::float_min_max(f.data(), info.count, info.components, &a["min"], &a["max"]);
+}
+
+void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptions& options) {
+  json& prim = doc.json["meshes"][m]["primitives"][p];
+  std::string where = doc.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+  std::string ew = where + ".extensions." + kExtensionName;
+  detail::ParsedExtension ext = detail::parse_extension(doc, prim["extensions"][kExtensionName], ew);
+  const StreamHeader& h = ext.header;
+  const uint32_t V = h.vertex_count;
+  const size_t F = h.frame_count;
+  const size_t accessors = doc.json.contains("accessors") ? doc.json["accessors"].size() : 0;
+
+  require(prim.contains("attributes") && prim["attributes"].contains("POSITION"), where + ": has no POSITION");
+  const json& pos_index = prim["attributes"]["POSITION"];
+  require(pos_index.is_number_integer() && pos_index.get<size_t>() < accessors, where + ".attributes.POSITION: bad index");
+  int position = pos_index.get<int>();
+  gltf::AccessorInfo pinfo = gltf::accessor_info(doc, position);
+  require(pinfo.count == V && pinfo.components == 3, where + ": POSITION has " + std::to_string(pinfo.count) +
+                                                         " elements, the stream " + std::to_string(V) + " vertices");
+  require(prim.contains("targets") && prim["targets"].is_array() && prim["targets"].size() + 1 == F,
+          where + ": " + std::to_string(prim.contains("targets") ? prim["targets"].size() : 0) +
+              " morph targets, the stream has " + std::to_string(F) + " frames (one target per frame after the first)");
+  require(prim.value("mode", 4) == 4, where + ": must be a triangle list (mode 4)");
+  require(prim.contains("indices"), where + ": has no indices (Draco decoding should have given them)");
+  std::vector<uint32_t> indices = gltf::read_indices(doc, prim["indices"].get<int>());
+  require(indices.size() % 3 == 0, where + ": index count is not a multiple of 3");
+  for (uint32_t i : indices) require(i < V, where + ": index " + std::to_string(i) + " out of range");
+
+  DecomposeOptions dopt;
+  dopt.layer_count = int(h.layer_count);
+  Layers layers = decompose(indices.data(), indices.size(), V, dopt);
+  try {
+    check_layers_match(h, layers);
+  } catch (const Error& e) {
+    throw Error(ew + ": " + e.what());
+  }
+  uint32_t max_layer = options.max_layer == 0 ? h.layer_count : std::min(options.max_layer, h.layer_count);
+
+  // All frames, streamed one at a time into the frame-major array the targets are cut from.
+  std::vector<float> frames(F * size_t(V) * 3);
+  {
+    SequenceDecoder decoder(h, ext.chunks, layers, max_layer);
+    std::vector<float> frame(size_t(V) * 3);
+    uint32_t index = 0;
+    size_t decoded = 0;
+    try {
+      while (decoder.next(frame.data(), &index)) {
+        require(index < F, "frame index out of range");
+        std::copy(frame.begin(), frame.end(), frames.begin() + std::ptrdiff_t(size_t(index) * V * 3));
+        ++decoded;
+      }
+    } catch (const Error& e) {
+      throw Error(ew + ": " + e.what());
+    }
+    require(decoded == F, ew + ": decoded " + std::to_string(decoded) + " of " + std::to_string(F) + " frames");
+  }
+
+  // The vertices and triangles that remain.
+  std::vector<uint32_t> kept;  // new vertex -> old vertex
+  std::vector<uint32_t> tri = indices;
+  uint32_t KV = V;
+  if (max_layer < h.layer_count) {
+    std::vector<uint32_t> renumber(V, 0xffffffffu);
+    for (uint32_t v = 0; v < V; ++v)
+      if (layers.layer_of_vertex[v] <= max_layer) {
+        renumber[v] = uint32_t(kept.size());
+        kept.push_back(v);
+      }
+    tri = layers.lod_indices[max_layer - 1];
+    for (uint32_t& i : tri) i = renumber[i];
+    KV = uint32_t(kept.size());
+    std::vector<float> compact(F * size_t(KV) * 3);
+    for (size_t f = 0; f < F; ++f)
+      for (uint32_t i = 0; i < KV; ++i)
+        for (size_t k = 0; k < 3; ++k)
+          compact[(f * KV + i) * 3 + k] = frames[(f * V + kept[i]) * 3 + k];
+    frames.swap(compact);
+    require(!tri.empty(), ew + ": layer " + std::to_string(max_layer) + " has no triangles");
+    int acc = prim["indices"].get<int>();
+    json& ia = doc.json["accessors"][size_t(acc)];
+    ia.erase("min");
+    ia.erase("max");
+    int type = KV < 255 ? 5121 : KV < 65535 ? 5123 : 5125;
+    std::vector<uint8_t> bytes(tri.size() * detail::component_size(type));
+    for (size_t i = 0; i < tri.size(); ++i)
+      for (size_t b = 0; b < detail::component_size(type); ++b) bytes[i * detail::component_size(type) + b] = uint8_t(tri[i] >> (8 * b));
+    ia["componentType"] = type;
+    detail::set_raw_data(doc, acc, bytes, tri.size(), 34963);
+    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+      if (it.key() != "POSITION") subset_accessor(doc, it->get<int>(), kept);
+    for (json& t : prim["targets"])
+      for (auto it = t.begin(); it != t.end(); ++it)
+        if (it.key() != "POSITION" && it.key() != "NORMAL" && it.key() != "TANGENT") subset_accessor(doc, it->get<int>(), kept);
+  }
+  const size_t per_frame = size_t(KV) * 3;
+
+  detail::set_float_data(doc, position, frames.data(), KV, 3, true, 34962);
+  std::vector<float> delta(per_frame);
+  for (size_t k = 1; k < F; ++k) {
+    json& t = prim["targets"][k - 1];
+    require(t.is_object() && t.contains("POSITION"), where + ".targets[" + std::to_string(k - 1) + "]: no POSITION");
+    const json& ti = t["POSITION"];
+    require(ti.is_number_integer() && ti.get<size_t>() < accessors, where + ".targets: bad POSITION index");
+    require(gltf::accessor_info(doc, ti.get<int>()).count == V, where + ".targets[" + std::to_string(k - 1) +
+                                                                     "].POSITION: count differs from the vertex count");
+    for (size_t i = 0; i < per_frame; ++i) delta[i] = detail::target_delta(frames[i], frames[k * per_frame + i]);
+    detail::set_float_data(doc, ti.get<int>(), delta.data(), KV, 3, true, 34962);
+    t.erase("NORMAL");
+    t.erase("TANGENT");
+  }
+
+  for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+    if (it.key() != "POSITION") refresh_min_max(doc, it->get<int>());
+
+  // NORMAL targets: the change of the regenerated normal from frame 0, added to the primitive's
+  // own NORMAL (so frame 0 shows exactly the authored normals).
+  if (options.normals && prim["attributes"].contains("NORMAL")) {
+    std::vector<uint32_t> groups = position_groups(frames.data(), KV);
+    std::vector<float> n0(per_frame), nk(per_frame);
+    vertex_normals(frames.data(), KV, tri.data(), tri.size(), groups, n0.data());
+    for (size_t k = 1; k < F; ++k) {
+      vertex_normals(frames.data() + k * per_frame, KV, tri.data(), tri.size(), groups, nk.data());
+      for (size_t i = 0; i < per_frame; ++i) nk[i] -= n0[i];
+      prim["targets"][k - 1]["NORMAL"] = gltf::add_float_accessor(doc, nk.data(), KV, "VEC3", false, 34962);
+    }
+  }
+  prim["extensions"].erase(kExtensionName);
+  if (prim["extensions"].empty()) prim.erase("extensions");
+}
+
+}  // namespace
+
+gltf::Document decode_document(const gltf::Document& document, const DecodeOptions& options) {
+  gltf::Document doc = document;
+  if (!is_compressed(doc)) return doc;
+  if (doc.json.contains("meshes") && doc.json["meshes"].is_array())
+    for (size_t m = 0; m < doc.json["meshes"].size(); ++m) {
+      json& mesh = doc.json["meshes"][m];
+      if (!mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+      for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
+        const json& prim = mesh["primitives"][p];
+        if (prim.contains("extensions") && prim["extensions"].is_object() && prim["extensions"].contains(kExtensionName))
+          decode_primitive(doc, m, p, options);
+      }
+    }
+  detail::remove_declaration(doc.json, kExtensionName);
+  return doc;
+}
+
+std::vector<gltf::SequencePrimitive> read_sequences(const gltf::Document& document) {
+  if (!is_compressed(document)) return gltf::extract_sequences(document);
+  DecodeOptions o;
+  o.normals = false;
+  return gltf::extract_sequences(decode_document(document, o));
+}
+
+}  // namespace strata::container

@@ -1,0 +1,462 @@
+// encode_document: a plain glTF document in, the same document with STRATA_morph_compression out.
+//
+// Per animated primitive: Draco codes the connectivity and every static attribute (not POSITION:
+// the decoder takes the base from frame 0 of the stream, so Draco's position quantization never
+// adds error and costs nothing). The encoder decodes its own Draco bytes and decomposes the
+// connectivity as Draco returns it, which is what every decoder will see. The stream is decoded
+// again to give the target accessors their exact min/max and to measure the error.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/error.h"
+#include "container/container.h"
+#include "container/internal.h"
+#include "gltf/accessor.h"
+#include "metrics/metrics.h"
+
+namespace strata::container {
+
+using detail::json;
+
+namespace {
+
+// What a glTF viewer shows for frame k: the base (frame 0) plus the delta target, in float.
+std::vector<float> viewer_frames(const std::vector<float>& decoded, size_t values_per_frame, size_t frames) {
+  std::vector<float> out(decoded);
+  for (size_t k = 1; k < frames; ++k)
+    for (size_t i = 0; i < values_per_frame; ++i) {
+      float delta = detail::target_delta(decoded[i], decoded[k * values_per_frame + i]);
+      out[k * values_per_frame + i] = decoded[i] + delta;
+    }
+  return out;
+}
+
+struct Encoded {
+  Stream stream;
+  std::vector<float> decoded;  // all frames as the stream decodes them
+  ErrorMetrics metrics;        // of what a viewer shows (base + delta) against the original
+};
+
+Encoded run_codec(const MeshSequence& s, const Layers& layers, const EncodeOptions& o) {
+  Encoded e;
+  e.stream = encode_sequence(s, layers, o);
+  e.decoded = decode_sequence(e.stream, layers, e.stream.header.layer_count);
+  size_t per_frame = size_t(s.vertex_count) * 3;
+  std::vector<float> shown = viewer_frames(e.decoded, per_frame, s.frame_count());
+  e.metrics = compare_positions(s.positions.data(), shown.data(), s.vertex_count, s.frame_count());
+  return e;
+}
+
+double frame0_diagonal(const MeshSequence& s) {
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) lo[k] = hi[k] = s.positions[size_t(k)];
+  for (uint32_t v = 0; v < s.vertex_count; ++v)
+    for (int k = 0; k < 3; ++k) {
+      double x = s.positions[size_t(v) * 3 + size_t(k)];
+      lo[k] = std::min(lo[k], x);
+      hi[k] = std::max(hi[k], x);
+    }
+  double d = 0;
+  for (int k = 0; k < 3; ++k) d += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+  return std::sqrt(d);
+}
+
+// The coarsest step whose KG is at most `target`, by running the codec: a secant step on the
+// (nearly proportional) KG(step) curve, kept inside the bracket, then bisection.
+Encoded search_step(const MeshSequence& s, const Layers& layers, const ContainerOptions& options, const std::string& label,
+                    int* runs) {
+  const double target = options.target_kg;
+  double diag = frame0_diagonal(s);
+  double d = diag > 0 ? diag / 4096.0 : 1e-3;
+  double lo = 0, hi = std::numeric_limits<double>::infinity();
+  Encoded best;
+  bool have = false;
+  *runs = 0;
+  for (int it = 0; it < 16; ++it) {
+    EncodeOptions o = options.codec;
+    o.step = d;
+    Encoded e = run_codec(s, layers, o);
+    ++*runs;
+    double kg = e.metrics.kg;
+    if (options.progress)
+      options.progress(label + ": step " + std::to_string(d) + " -> KG " + std::to_string(kg));
+    if (kg <= target) {
+      if (d > lo) {
+        lo = d;
+        best = std::move(e);
+        have = true;
+      }
+    } else {
+      hi = std::min(hi, d);
+    }
+    if (have && hi < std::numeric_limits<double>::infinity() && hi / lo < 1.01) break;
+    double guess = (kg > 0 && std::isfinite(kg)) ? d * target / kg * 0.995 : d * 4;
+    if (have && std::isfinite(hi)) {
+      if (!(guess > lo * 1.002 && guess < hi * 0.998)) guess = std::sqrt(lo * hi);
+    } else if (have) {
+      guess = std::min(std::max(guess, lo * 1.02), lo * 8);
+    } else {
+      guess = std::max(std::min(guess, hi * 0.98), hi / 8);
+    }
+    d = guess;
+  }
+  require(have, label + ": no quantization step reaches KG " + std::to_string(target));
+  return best;
+}
+
+// Takes over accessor `index` for one user: the accessor itself when nothing else references it,
+// else a copy (so a shared accessor keeps its data for its other users).
+int own(gltf::Document& doc, std::vector<int>& refs, int index) {
+  if (refs[size_t(index)] <= 1) return index;
+  --refs[size_t(index)];
+  json copy = doc.json["accessors"][size_t(index)];
+  doc.json["accessors"].push_back(copy);
+  refs.push_back(1);
+  return int(doc.json["accessors"].size() - 1);
+}
+
+int new_accessor(gltf::Document& doc, std::vector<int>& refs, int component_type, size_t count, const char* type) {
+  doc.json["accessors"].push_back({{"componentType", component_type}, {"count", count}, {"type", type}});
+  refs.push_back(1);
+  return int(doc.json["accessors"].size() - 1);
+}
+
+int quantization_bits(const std::string& name) {
+  if (name == "NORMAL") return 12;
+  if (name.compare(0, 9, "TEXCOORD_") == 0) return 14;
+  if (name.compare(0, 6, "COLOR_") == 0) return 12;
+  return 0;  // TANGENT, WEIGHTS_n, JOINTS_n, custom: unquantized (exact)
+}
+
+// The primitive's attributes (all but those in `skip`) read for Draco, in key order.
+std::vector<detail::DracoAttribute> static_attributes(const gltf::Document& input, const json& prim, bool with_position,
+                                                      const std::string& where) {
+  std::vector<detail::DracoAttribute> out;
+  for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+    if (it.key() == "POSITION" && !with_position) continue;
+    int index = it->get<int>();
+    gltf::AccessorInfo info = gltf::accessor_info(input, index);
+    require(info.components >= 1 && info.components <= 4,
+            where + ".attributes." + it.key() + ": matrices cannot be coded with Draco");
+    detail::DracoAttribute a;
+    a.name = it.key();
+    a.component_type = info.component_type;
+    a.components = info.components;
+    a.normalized = info.normalized;
+    a.bytes = detail::accessor_bytes(input, index);
+    a.quantization_bits = quantization_bits(a.name);
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+std::vector<uint32_t> primitive_indices(const gltf::Document& input, const json& prim, size_t vertex_count) {
+  if (prim.contains("indices")) return gltf::read_indices(input, prim["indices"].get<int>());
+  std::vector<uint32_t> indices(vertex_count);
+  for (size_t i = 0; i < vertex_count; ++i) indices[i] = uint32_t(i);
+  return indices;
+}
+
+// Gives the primitive its KHR_draco_mesh_compression object and strips the data of the accessors
+// Draco now carries (indices and the listed attributes).
+void attach_draco(gltf::Document& doc, std::vector<int>& refs, json& prim, const detail::DracoMesh& draco,
+                  const std::vector<detail::DracoAttribute>& attributes, size_t index_count, uint32_t vertex_count) {
+  json ext = {{"bufferView", gltf::add_buffer_view(doc, draco.bytes.data(), draco.bytes.size(), 0)},
+              {"attributes", json::object()}};
+  for (size_t i = 0; i < attributes.size(); ++i) {
+    int acc = own(doc, refs, prim["attributes"][attributes[i].name].get<int>());
+    prim["attributes"][attributes[i].name] = acc;
+    detail::strip_data(doc.json["accessors"][size_t(acc)]);
+    ext["attributes"][attributes[i].name] = draco.unique_ids[i];
+  }
+  if (prim.contains("indices")) {
+    int acc = own(doc, refs, prim["indices"].get<int>());
+    prim["indices"] = acc;
+    detail::strip_data(doc.json["accessors"][size_t(acc)]);
+  } else {
+    int type = vertex_count < 255 ? 5121 : vertex_count < 65535 ? 5123 : 5125;
+    prim["indices"] = new_accessor(doc, refs, type, index_count, "SCALAR");
+  }
+  prim["extensions"][kDracoName] = ext;
+}
+
+std::string frame_order_name(uint32_t group_size) {
+  return group_size == 1 ? "lopc" : group_size == 2 ? "lbpc" : "hier";
+}
+
+void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs,
+                      const gltf::SequencePrimitive& sp, const ContainerOptions& options, PrimitiveReport& report) {
+  json& prim = doc.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
+  const json& in_prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
+  std::string where = input.name + ": meshes[" + std::to_string(sp.mesh) + "].primitives[" + std::to_string(sp.primitive) + "]";
+  const MeshSequence& original = sp.sequence;
+  const uint32_t V = original.vertex_count;
+  const size_t F = original.frame_count();
+
+  // Draco first: the stream is coded on the connectivity as Draco decodes it.
+  std::vector<detail::DracoAttribute> attributes = static_attributes(input, in_prim, false, where);
+  detail::DracoMesh draco;
+  try {
+    draco = detail::draco_encode(V, original.indices, attributes, {});
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
+  }
+  std::vector<uint32_t> indices = detail::draco_decode_indices(draco.bytes.data(), draco.bytes.size(), V, original.indices.size() / 3, where);
+  require(indices.size() == original.indices.size(), where + ": Draco changed the number of indices");
+
+  MeshSequence s = original;
+  s.indices = indices;
+  Layers layers = decompose(indices.data(), indices.size(), V, options.layers);
+  std::string label = "mesh " + std::to_string(sp.mesh) + " primitive " + std::to_string(sp.primitive);
+  if (options.progress)
+    options.progress(label + ": " + std::to_string(V) + " vertices, " + std::to_string(F) + " frames, " +
+                     std::to_string(layers.layer_count) + " layers");
+  Encoded e;
+  if (options.target_kg > 0) {
+    e = search_step(s, layers, options, label, &report.search_steps);
+  } else {
+    e = run_codec(s, layers, options.codec);
+  }
+  const StreamHeader& h = e.stream.header;
+
+  // Bytes: Draco, the stream header, one bufferView per layer.
+  attach_draco(doc, refs, prim, draco, attributes, indices.size(), V);
+  std::vector<uint64_t> chunk_sizes;
+  for (const auto& c : e.stream.layer_chunks) chunk_sizes.push_back(c.size());
+  std::vector<uint8_t> header = serialize_header(h, chunk_sizes);
+  json ext;
+  ext["header"] = gltf::add_buffer_view(doc, header.data(), header.size(), 0);
+  ext["layers"] = json::array();
+  for (const auto& c : e.stream.layer_chunks) ext["layers"].push_back(gltf::add_buffer_view(doc, c.data(), c.size(), 0));
+  ext["vertexCount"] = V;
+  ext["frameCount"] = F;
+  ext["layerCount"] = h.layer_count;
+  ext["step"] = h.step;
+  ext["frameOrder"] = frame_order_name(h.group_size);
+  ext["groupSize"] = h.group_size;
+  ext["keyframeInterval"] = h.keyframe_interval;
+  prim["extensions"][kExtensionName] = ext;
+
+  // POSITION: no data; the decoder fills it with frame 0 of the stream. Exact min/max of that.
+  const size_t per_frame = size_t(V) * 3;
+  int pos = own(doc, refs, prim["attributes"]["POSITION"].get<int>());
+  prim["attributes"]["POSITION"] = pos;
+  json& pa = doc.json["accessors"][size_t(pos)];
+  detail::strip_data(pa);
+  pa.erase("normalized");
+  pa["componentType"] = 5126;
+  detail::float_min_max(e.decoded.data(), V, 3, &pa["min"], &pa["max"]);
+
+  // Targets: POSITION deltas without data (min/max exact), NORMAL and TANGENT dropped, any other
+  // target attribute kept as it is.
+  json targets = json::array();
+  std::vector<float> delta(per_frame);
+  for (size_t k = 1; k < F; ++k) {
+    json t = in_prim["targets"][k - 1];
+    t.erase("NORMAL");
+    t.erase("TANGENT");
+    int acc = t.contains("POSITION") ? own(doc, refs, t["POSITION"].get<int>()) : new_accessor(doc, refs, 5126, V, "VEC3");
+    t["POSITION"] = acc;
+    for (size_t i = 0; i < per_frame; ++i) delta[i] = detail::target_delta(e.decoded[i], e.decoded[k * per_frame + i]);
+    json& ta = doc.json["accessors"][size_t(acc)];
+    detail::strip_data(ta);
+    ta.erase("normalized");
+    ta["componentType"] = 5126;
+    detail::float_min_max(delta.data(), V, 3, &ta["min"], &ta["max"]);
+    targets.push_back(t);
+  }
+  prim["targets"] = targets;
+
+  report.mesh = sp.mesh;
+  report.primitive = sp.primitive;
+  report.vertices = V;
+  report.frames = uint32_t(F);
+  report.layers = h.layer_count;
+  report.step = h.step;
+  // Plain rounding: half a grid step; RDO (grid d/2) may move one grid step: still d/2.
+  report.error_bound = options.codec.rdo_lambda > 0 ? h.step : h.step / 2;
+  report.kg = e.metrics.kg;
+  report.max_abs = e.metrics.max_abs;
+  report.draco_bytes = draco.bytes.size();
+  report.header_bytes = header.size();
+  report.layer_bytes = chunk_sizes;
+}
+
+// A static triangle primitive (no targets) through Draco, POSITION included and quantized so
+// that its error stays within `bound`. Returns false (primitive untouched) when Draco cannot
+// carry it.
+bool encode_static(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs, size_t m, size_t p,
+                   double bound) {
+  const json& in_prim = input.json["meshes"][m]["primitives"][p];
+  if (!in_prim.contains("attributes") || !in_prim["attributes"].contains("POSITION")) return false;
+  if (in_prim.value("mode", 4) != 4 || in_prim.contains("targets")) return false;
+  if (in_prim.contains("extensions") && in_prim["extensions"].contains(kDracoName)) return false;
+  std::string where = input.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+  int position = in_prim["attributes"]["POSITION"].get<int>();
+  gltf::AccessorInfo info = gltf::accessor_info(input, position);
+  if (info.count > 0xffffffffu || info.components != 3) return false;
+  uint32_t V = uint32_t(info.count);
+  std::vector<uint32_t> indices = primitive_indices(input, in_prim, V);
+  if (indices.empty() || indices.size() % 3 != 0 || uint64_t(V) > 3 * uint64_t(indices.size() / 3)) return false;
+  std::vector<detail::DracoAttribute> attributes = static_attributes(input, in_prim, true, where);
+  for (auto& a : attributes) {
+    if (a.name != "POSITION" || a.component_type != 5126) continue;
+    std::vector<float> xyz = gltf::read_accessor_floats(input, position);
+    double range = 0;
+    for (int k = 0; k < 3; ++k) {
+      double lo = xyz[size_t(k)], hi = lo;
+      for (uint32_t v = 0; v < V; ++v) {
+        lo = std::min(lo, double(xyz[size_t(v) * 3 + size_t(k)]));
+        hi = std::max(hi, double(xyz[size_t(v) * 3 + size_t(k)]));
+      }
+      range = std::max(range, hi - lo);
+    }
+    // Draco's grid: range / (2^bits - 1), error at most half of that.
+    int bits = 1;
+    while (bits < 30 && range / (std::ldexp(1.0, bits) - 1) / 2 > bound) ++bits;
+    a.quantization_bits = bits;
+  }
+  detail::DracoMesh draco;
+  try {
+    draco = detail::draco_encode(V, indices, attributes, {});
+  } catch (const Error&) {
+    return false;
+  }
+  json& prim = doc.json["meshes"][m]["primitives"][p];
+  attach_draco(doc, refs, prim, draco, attributes, indices.size(), V);
+  return true;
+}
+
+// A weights output accessor whose every keyframe is all zeros or has exactly one weight of 1
+// (the rest 0) becomes sparse: the zeros need no bytes. Returns the bytes saved (0: unchanged).
+bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs, int output,
+                     uint64_t* before, uint64_t* after) {
+  const json& a = input.json["accessors"][size_t(output)];
+  if (a.contains("sparse") || !a.contains("bufferView") || a.value("componentType", 0) != 5126) return false;
+  std::vector<float> w = gltf::read_accessor_floats(input, output);
+  std::vector<uint32_t> ones;
+  for (size_t i = 0; i < w.size(); ++i) {
+    if (w[i] == 1.0f)
+      ones.push_back(uint32_t(i));
+    else if (w[i] != 0.0f)
+      return false;
+  }
+  if (w.size() > 0xffffffffu) return false;
+  int type = w.size() <= 256 ? 5121 : w.size() <= 65536 ? 5123 : 5125;
+  size_t isize = detail::component_size(type);
+  if (ones.size() * (isize + 4) * 2 >= w.size() * 4) return false;  // not worth it
+  int acc = own(doc, refs, output);
+  json& out = doc.json["accessors"][size_t(acc)];
+  detail::strip_data(out);
+  *before += w.size() * 4;
+  if (ones.empty()) return true;  // all zeros: an accessor without data reads as zeros
+  std::vector<uint8_t> idx(ones.size() * isize);
+  for (size_t i = 0; i < ones.size(); ++i) {
+    uint32_t v = ones[i];
+    for (size_t b = 0; b < isize; ++b) idx[i * isize + b] = uint8_t(v >> (8 * b));
+  }
+  std::vector<float> values(ones.size(), 1.0f);
+  out["sparse"] = {{"count", ones.size()},
+                   {"indices", {{"bufferView", gltf::add_buffer_view(doc, idx.data(), idx.size(), 0)}, {"componentType", type}}},
+                   {"values", {{"bufferView", gltf::add_buffer_view(doc, values.data(), values.size() * 4, 0)}}}};
+  *after += idx.size() + values.size() * 4;
+  return true;
+}
+
+}  // namespace
+
+EncodeResult encode_document(const gltf::Document& input, const ContainerOptions& options) {
+  require(!is_compressed(input), input.name + ": already uses " + std::string(kExtensionName));
+  std::vector<gltf::SequencePrimitive> sequences = gltf::extract_sequences(input);
+  EncodeResult result;
+  result.document = input;
+  gltf::Document& doc = result.document;
+  std::vector<int> refs = detail::accessor_references(doc.json);
+
+  for (const gltf::SequencePrimitive& sp : sequences) {
+    const json& prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
+    std::string where = input.name + ": meshes[" + std::to_string(sp.mesh) + "].primitives[" + std::to_string(sp.primitive) + "]";
+    // Every target must be a POSITION (plus optional NORMAL/TANGENT) delta of the base's shape.
+    for (size_t t = 0; t < prim["targets"].size(); ++t) {
+      const json& target = prim["targets"][t];
+      require(target.is_object(), where + ".targets[" + std::to_string(t) + "]: must be an object");
+      if (!target.contains("POSITION")) continue;
+      gltf::AccessorInfo info = gltf::accessor_info(input, target["POSITION"].get<int>());
+      require(info.components == 3 && info.count == sp.sequence.vertex_count,
+              where + ".targets[" + std::to_string(t) + "].POSITION: not a VEC3 delta of the base's vertices");
+    }
+    PrimitiveReport report;
+    encode_primitive(input, doc, refs, sp, options, report);
+    result.primitives.push_back(report);
+  }
+
+  // The error bound static primitives get: the finest of the animated ones, or the -q/--step rule.
+  double bound = std::numeric_limits<double>::infinity();
+  for (const auto& r : result.primitives) bound = std::min(bound, r.error_bound);
+  if (options.compress_static && doc.json.contains("meshes")) {
+    for (size_t m = 0; m < doc.json["meshes"].size(); ++m) {
+      const json& mesh = input.json["meshes"][m];
+      if (!mesh.contains("primitives")) continue;
+      for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
+        double b = bound;
+        if (!std::isfinite(b)) {
+          if (options.codec.step > 0) {
+            b = options.codec.step / 2;
+          } else {
+            // -q BITS on a static mesh: half of its bounding-box diagonal / 2^BITS, per axis range.
+            b = 0;
+          }
+        }
+        const json& in_prim = mesh["primitives"][p];
+        if (b == 0 && in_prim.contains("attributes") && in_prim["attributes"].contains("POSITION")) {
+          const json& acc = input.json["accessors"][in_prim["attributes"]["POSITION"].get<size_t>()];
+          double d = 0;
+          if (acc.contains("min") && acc.contains("max") && acc["min"].size() == 3 && acc["max"].size() == 3)
+            for (size_t k = 0; k < 3; ++k) {
+              double e = acc["max"][k].get<double>() - acc["min"][k].get<double>();
+              d += e * e;
+            }
+          b = d > 0 ? std::sqrt(d) / std::ldexp(1.0, options.codec.bits) / 2 : 1e-6;
+        }
+        if (encode_static(input, doc, refs, m, p, b)) ++result.static_primitives;
+      }
+    }
+  }
+
+  // One-hot weights animations of the meshes with compressed primitives.
+  if (options.compact_weights && doc.json.contains("animations")) {
+    std::vector<bool> animated_mesh(doc.json.contains("meshes") ? doc.json["meshes"].size() : 0, false);
+    for (const auto& r : result.primitives) animated_mesh[size_t(r.mesh)] = true;
+    std::vector<bool> done(doc.json["accessors"].size(), false);
+    for (json& anim : doc.json["animations"]) {
+      if (!anim.contains("channels") || !anim.contains("samplers")) continue;
+      for (const json& channel : anim["channels"]) {
+        const json& target = channel.value("target", json::object());
+        if (target.value("path", std::string()) != "weights" || !target.contains("node")) continue;
+        size_t node = target["node"].get<size_t>();
+        if (!doc.json.contains("nodes") || node >= doc.json["nodes"].size()) continue;
+        const json& n = doc.json["nodes"][node];
+        if (!n.contains("mesh") || !animated_mesh[n["mesh"].get<size_t>()]) continue;
+        size_t sampler = channel["sampler"].get<size_t>();
+        if (sampler >= anim["samplers"].size()) continue;
+        json& s = anim["samplers"][sampler];
+        if (s.value("interpolation", std::string("LINEAR")) == "CUBICSPLINE") continue;
+        int output = s["output"].get<int>();
+        if (output < 0 || size_t(output) >= done.size() || done[size_t(output)]) continue;
+        done[size_t(output)] = true;
+        int before = int(doc.json["accessors"].size());
+        if (compact_weights(input, doc, refs, output, &result.weights_bytes_before, &result.weights_bytes_after)) {
+          ++result.compacted_weight_accessors;
+          if (int(doc.json["accessors"].size()) > before) s["output"] = before;  // took a copy
+        }
+      }
+    }
+  }
+
+  if (!result.primitives.empty()) detail::declare_required(doc.json, kExtensionName);
+  if (!result.primitives.empty() || result.static_primitives > 0) detail::declare_required(doc.json, kDracoName);
+  return result;
+}
+
+}  // namespace strata::container

@@ -1,0 +1,98 @@
+// The extension object on a primitive: reading and checking it (every index, length and count
+// against the document and the stream header before anything is decoded).
+#include "common/error.h"
+#include "container/container.h"
+#include "container/internal.h"
+
+namespace strata::container {
+
+using detail::json;
+
+namespace detail {
+
+namespace {
+
+void check_informative(const json& ext, const char* key, uint64_t expected, const std::string& where) {
+  if (!ext.contains(key)) return;
+  const json& v = ext[key];
+  require(v.is_number_integer() && v.get<int64_t>() >= 0 && v.get<uint64_t>() == expected,
+          where + "." + key + ": " + v.dump() + " does not match the stream header (" + std::to_string(expected) + ")");
+}
+
+}  // namespace
+
+ParsedExtension parse_extension(const gltf::Document& doc, const json& ext, const std::string& where) {
+  require(ext.is_object(), where + ": must be an object");
+  require(ext.contains("header"), where + ".header: missing");
+  require(ext.contains("layers") && ext["layers"].is_array(), where + ".layers: missing or not an array");
+  ParsedExtension p;
+  auto [data, size] = view_bytes(doc, ext["header"], where + ".header");
+  std::vector<uint64_t> sizes;
+  try {
+    p.header = parse_header(data, size, &p.header_size, &sizes);
+  } catch (const Error& e) {
+    throw Error(where + ".header: " + e.what());
+  }
+  require(p.header_size == size, where + ".header: bufferView holds " + std::to_string(size) +
+                                     " bytes, the stream header " + std::to_string(p.header_size));
+  const json& layers = ext["layers"];
+  require(layers.size() == p.header.layer_count,
+          where + ".layers: " + std::to_string(layers.size()) + " bufferViews, the stream header says " +
+              std::to_string(p.header.layer_count) + " layers");
+  for (size_t l = 0; l < layers.size(); ++l) {
+    std::string lw = where + ".layers[" + std::to_string(l) + "]";
+    auto [chunk, length] = view_bytes(doc, layers[l], lw);
+    require(length == sizes[l], lw + ": bufferView holds " + std::to_string(length) + " bytes, the stream header says " +
+                                    std::to_string(sizes[l]));
+    p.chunks.push_back({chunk, length});
+  }
+  p.chunk_sizes = sizes;
+  check_informative(ext, "frameCount", p.header.frame_count, where);
+  check_informative(ext, "vertexCount", p.header.vertex_count, where);
+  check_informative(ext, "layerCount", p.header.layer_count, where);
+  return p;
+}
+
+}  // namespace detail
+
+bool is_compressed(const gltf::Document& document) {
+  const json& root = document.json;
+  for (const char* key : {"extensionsUsed", "extensionsRequired"})
+    if (root.contains(key) && root[key].is_array())
+      for (const json& e : root[key])
+        if (e.is_string() && e.get<std::string>() == kExtensionName) return true;
+  return false;
+}
+
+gltf::WriteOptions write_options() {
+  gltf::WriteOptions o;
+  o.buffer_view_paths = {"/meshes/*/primitives/*/extensions/STRATA_morph_compression/header",
+                         "/meshes/*/primitives/*/extensions/STRATA_morph_compression/layers"};
+  return o;
+}
+
+std::vector<CompressedInfo> list_compressed(const gltf::Document& doc) {
+  std::vector<CompressedInfo> out;
+  if (!doc.json.contains("meshes") || !doc.json["meshes"].is_array()) return out;
+  for (size_t m = 0; m < doc.json["meshes"].size(); ++m) {
+    const json& mesh = doc.json["meshes"][m];
+    if (!mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+    for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
+      const json& prim = mesh["primitives"][p];
+      if (!prim.contains("extensions") || !prim["extensions"].contains(kExtensionName)) continue;
+      std::string where = doc.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) +
+                          "].extensions." + kExtensionName;
+      detail::ParsedExtension e = detail::parse_extension(doc, prim["extensions"][kExtensionName], where);
+      CompressedInfo info;
+      info.mesh = int(m);
+      info.primitive = int(p);
+      info.header = e.header;
+      info.header_bytes = e.header_size;
+      info.layer_bytes = e.chunk_sizes;
+      out.push_back(std::move(info));
+    }
+  }
+  return out;
+}
+
+}  // namespace strata::container

@@ -1,0 +1,91 @@
+// Pieces shared between the container's source files (not part of its interface).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "codec/codec.h"
+#include "codec/stream.h"
+#include "gltf/document.h"
+
+namespace strata::container::detail {
+
+using nlohmann::json;
+
+// One static attribute as Draco takes it: the accessor's values in its own component type.
+struct DracoAttribute {
+  std::string name;        // glTF semantic (NORMAL, TEXCOORD_0, ...)
+  int component_type = 0;  // glTF componentType
+  int components = 0;      // 1..4
+  bool normalized = false;
+  std::vector<uint8_t> bytes;  // count * components values of component_type, tightly packed
+  int quantization_bits = 0;   // float attributes: Draco quantization (0 = stored unquantized)
+};
+
+struct DracoOptions {
+  bool edgebreaker = false;  // sequential (keeps point order) unless set; see the spec
+};
+
+struct DracoMesh {
+  std::vector<uint8_t> bytes;
+  std::vector<uint32_t> unique_ids;  // Draco unique id of each attribute, in input order
+};
+
+// Builds a draco::Mesh directly (no vertex merging) and encodes it. Throws Error on failure.
+DracoMesh draco_encode(uint32_t vertex_count, const std::vector<uint32_t>& indices,
+                       const std::vector<DracoAttribute>& attributes, const DracoOptions& options);
+
+// The triangle list of Draco bytes as the decoder sees it, checking the point count.
+std::vector<uint32_t> draco_decode_indices(const uint8_t* data, size_t size, uint32_t expected_points,
+                                           size_t expected_faces, const std::string& where);
+
+// The values of an accessor converted to its own component type (normalized integers re-encoded
+// exactly), tightly packed: what Draco needs and what a subset copy needs.
+std::vector<uint8_t> accessor_bytes(const gltf::Document& doc, int accessor);
+
+// Bytes of one component of a glTF componentType.
+size_t component_size(int component_type);
+
+// Replaces accessor `index`'s data by new float data in a new bufferView (the accessor keeps its
+// index, name and extras; sparse, byteOffset and normalized go). min/max: exact, when requested
+// or when the accessor already had them.
+void set_float_data(gltf::Document& doc, int index, const float* data, size_t count, int components,
+                    bool min_max, int target);
+
+// Same for data already in the accessor's component type (bytes from accessor_bytes layout).
+void set_raw_data(gltf::Document& doc, int index, const std::vector<uint8_t>& bytes, size_t count, int target);
+
+// Makes the accessor JSON carry no data (bufferView, byteOffset, sparse removed).
+void strip_data(json& accessor);
+
+// The morph-target delta of one coordinate: the binary32 d with base + d == frame when one
+// exists (fk - f0, else its upper then lower neighbour), else fk - f0. So a viewer's base + delta
+// gives back the decoded frame exactly almost everywhere. Encoder (min/max) and decoder share it.
+float target_delta(float base, float frame);
+
+// Per-component min/max of float data as JSON arrays.
+void float_min_max(const float* data, size_t count, int components, json* min, json* max);
+
+// The bytes of a bufferView of the document, checked against its buffer.
+std::pair<const uint8_t*, size_t> view_bytes(const gltf::Document& doc, const json& index, const std::string& where);
+
+// Number of references to each accessor from meshes, animations and skins.
+std::vector<int> accessor_references(const json& root);
+
+// The extension object of one primitive, checked against its bufferViews and the stream header.
+struct ParsedExtension {
+  StreamHeader header;
+  size_t header_size = 0;
+  std::vector<ChunkView> chunks;  // layer_count chunks, coarse to fine
+  std::vector<uint64_t> chunk_sizes;
+};
+ParsedExtension parse_extension(const gltf::Document& doc, const json& extension, const std::string& where);
+
+// Adds name to extensionsUsed and extensionsRequired once.
+void declare_required(json& root, const char* name);
+void remove_declaration(json& root, const char* name);
+
+}  // namespace strata::container::detail

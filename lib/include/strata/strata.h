@@ -1,0 +1,133 @@
+// strata loader: the public C++ API for engines that load STRATA_morph_compression glTF files.
+//
+// Open a .glb or .gltf from memory, list its compressed primitives, decode their connectivity and
+// static attributes, and decode frames (positions, or deltas to the base) into caller buffers,
+// sequentially with O(V) working memory or one frame at a time. Decoding may stop at layer l
+// (a coarser mesh on its own connectivity).
+//
+// Errors are values (Status); no exception leaves this API, nothing is printed, there is no
+// global state. A File is immutable once opened and may be shared by threads; each
+// FrameDecoder belongs to one thread at a time. Implemented in lib/loader/ (only this header
+// and strata_c.h are public).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace strata {
+
+// Success, or a message naming what is wrong with the input.
+struct Status {
+  bool ok = true;
+  std::string message;
+  explicit operator bool() const { return ok; }
+  static Status failure(std::string m) { return Status{false, std::move(m)}; }
+};
+
+// Supplies an external buffer of a .gltf (its uri as written in the JSON, percent-decoded);
+// returns false when it cannot. Not called for GLB or data: URIs.
+using BufferLoader = std::function<bool(const std::string& uri, std::vector<uint8_t>* bytes)>;
+
+// One compressed primitive.
+struct PrimitiveInfo {
+  int mesh = -1;                 // glTF mesh index
+  int primitive = -1;            // primitive index within the mesh
+  std::string name;              // the mesh's name, if any
+  uint32_t vertex_count = 0;     // V (all layers)
+  uint32_t triangle_count = 0;   // of the full-resolution connectivity
+  uint32_t frame_count = 0;      // F: frame 0 is the base, frame k is target k-1 at weight 1
+  uint32_t layer_count = 0;      // L
+  std::vector<uint32_t> layer_vertex_counts;  // vertices of layers 1..L; layers 1..l have their sum
+  std::vector<uint64_t> layer_bytes;          // bytes a client fetches per layer
+  double step = 0;               // quantization step of the stream
+  std::vector<float> times;      // presentation time of each frame (seconds)
+};
+
+// A static per-vertex attribute as stored in glTF (component type and layout of the accessor).
+struct Attribute {
+  std::string name;          // POSITION is not here (it changes per frame); NORMAL, TEXCOORD_0, ...
+  int component_type = 0;    // glTF componentType (5120..5126)
+  int components = 0;        // 1..4
+  bool normalized = false;
+  std::vector<uint8_t> data; // vertex_count * components values, tightly packed, little-endian
+};
+
+// Connectivity and static attributes of a primitive, for layers 1..l.
+struct StaticMesh {
+  uint32_t vertex_count = 0;       // vertices of layers 1..l
+  std::vector<uint32_t> indices;   // triangle list over them
+  std::vector<Attribute> attributes;
+  // For l < L: the original vertex index of each vertex (increasing); empty when l = L.
+  std::vector<uint32_t> original_vertex;
+};
+
+class FrameDecoder;
+
+class File {
+ public:
+  File();
+  ~File();
+  File(File&&) noexcept;
+  File& operator=(File&&) noexcept;
+
+  // Opens a .glb or .gltf held in memory (the bytes are copied). External buffers of a .gltf come
+  // from `loader` (may be empty for GLB and self-contained files).
+  static Status open(const uint8_t* data, size_t size, const BufferLoader& loader, File* out);
+  // Same, external buffers from a map uri -> bytes.
+  static Status open(const uint8_t* data, size_t size, const std::map<std::string, std::vector<uint8_t>>& buffers,
+                     File* out);
+
+  size_t primitive_count() const;
+  const PrimitiveInfo& primitive(size_t index) const;
+
+  // Connectivity and static attributes of layers 1..max_layer (0 = all layers).
+  Status decode_static(size_t index, uint32_t max_layer, StaticMesh* out) const;
+
+  // Frame `frame` of layers 1..max_layer into `out` (3 floats per vertex of those layers), as
+  // positions or as deltas to frame 0. Decodes from the start of the frame's key-frame segment,
+  // so prefer FrameDecoder for playback.
+  Status decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool deltas, float* out) const;
+
+  // Area-weighted vertex normals of one frame's positions (layers 1..max_layer), seams summed
+  // over vertices at the same frame-0 position. `positions` and `normals` hold 3 floats per vertex.
+  Status compute_normals(size_t index, uint32_t max_layer, const float* positions, float* normals) const;
+
+  struct Impl;  // opaque (lib/loader)
+
+ private:
+  friend class FrameDecoder;
+  std::shared_ptr<const Impl> impl_;
+};
+
+// Decodes the frames of one primitive in display order with O(V) working memory (times the
+// group size of the frame order). The File must outlive the decoder.
+class FrameDecoder {
+ public:
+  FrameDecoder();
+  ~FrameDecoder();
+  FrameDecoder(FrameDecoder&&) noexcept;
+  FrameDecoder& operator=(FrameDecoder&&) noexcept;
+
+  // Frames [first, last) of primitive `index` (last = 0: to the end), layers 1..max_layer
+  // (0 = all). deltas: write frame - frame 0 instead of positions.
+  Status open(const File& file, size_t index, uint32_t max_layer = 0, bool deltas = false, uint32_t first = 0,
+              uint32_t last = 0);
+
+  // Vertices per frame written by next(): those of layers 1..max_layer.
+  uint32_t vertex_count() const;
+
+  // Writes the next frame (vertex_count() * 3 floats) and its index; *done = true (and nothing
+  // written) after the last frame.
+  Status next(float* out, uint32_t* frame, bool* done);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace strata

@@ -1,0 +1,78 @@
+/* strata loader: the plain C API over strata.h, for bindings from other languages.
+ *
+ * Every function that can fail returns 0 on success and -1 on failure, with a message in the
+ * caller's `error` buffer (NUL-terminated, truncated to error_size; may be NULL). Nothing is
+ * printed, there is no global state; a strata_file may be shared by threads, a strata_decoder
+ * belongs to one thread at a time. */
+#ifndef STRATA_C_H
+#define STRATA_C_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct strata_file strata_file;
+typedef struct strata_decoder strata_decoder;
+
+/* Supplies the bytes of an external buffer of a .gltf: set *data / *size to memory that stays
+ * valid until strata_open returns; return 0 on success, non-zero when unavailable. */
+typedef int (*strata_buffer_callback)(void* user, const char* uri, const uint8_t** data, size_t* size);
+
+typedef struct strata_primitive_info {
+  int mesh;
+  int primitive;
+  uint32_t vertex_count;   /* all layers */
+  uint32_t triangle_count;
+  uint32_t frame_count;
+  uint32_t layer_count;
+  double step;
+} strata_primitive_info;
+
+/* Opens a .glb/.gltf in memory (copied). callback may be NULL for self-contained files.
+ * Returns NULL on failure. */
+strata_file* strata_open(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user, char* error,
+                         size_t error_size);
+void strata_close(strata_file* file);
+
+size_t strata_primitive_count(const strata_file* file);
+int strata_get_primitive_info(const strata_file* file, size_t index, strata_primitive_info* info);
+/* Vertices of layers 1..max_layer (0 = all); 0 for a bad index or layer. */
+uint32_t strata_vertex_count(const strata_file* file, size_t index, uint32_t max_layer);
+
+/* Triangle list of layers 1..max_layer over their vertices: writes up to capacity indices and
+ * sets *count to the number needed (call with capacity 0 to ask). */
+int strata_decode_indices(const strata_file* file, size_t index, uint32_t max_layer, uint32_t* indices,
+                          size_t capacity, size_t* count, char* error, size_t error_size);
+
+/* One static attribute by name ("NORMAL", "TEXCOORD_0", ...) of layers 1..max_layer, tightly
+ * packed in its glTF component type: writes up to capacity bytes, sets *bytes to the size needed
+ * and the layout to *component_type / *components (any of them may be NULL). */
+int strata_decode_attribute(const strata_file* file, size_t index, uint32_t max_layer, const char* name, void* data,
+                            size_t capacity, size_t* bytes, int* component_type, int* components, char* error,
+                            size_t error_size);
+
+/* Frame `frame` (positions, or deltas to frame 0 when deltas != 0) of layers 1..max_layer into
+ * out (3 floats per vertex). Decodes from the start of the stream: use a decoder for playback. */
+int strata_decode_frame(const strata_file* file, size_t index, uint32_t frame, uint32_t max_layer, int deltas,
+                        float* out, char* error, size_t error_size);
+
+/* Area-weighted vertex normals of positions (3 floats per vertex of layers 1..max_layer). */
+int strata_compute_normals(const strata_file* file, size_t index, uint32_t max_layer, const float* positions,
+                           float* normals, char* error, size_t error_size);
+
+/* Sequential decoding of frames [first, last) (last = 0: to the end) in display order with O(V)
+ * memory. The file must outlive the decoder. */
+strata_decoder* strata_decoder_create(const strata_file* file, size_t index, uint32_t max_layer, int deltas,
+                                      uint32_t first, uint32_t last, char* error, size_t error_size);
+/* Returns 1 and writes a frame (and its index), 0 when all frames are out, -1 on error. */
+int strata_decoder_next(strata_decoder* decoder, float* out, uint32_t* frame, char* error, size_t error_size);
+void strata_decoder_destroy(strata_decoder* decoder);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* STRATA_C_H */

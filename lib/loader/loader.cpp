@@ -1,0 +1,356 @@
+// The public loader (lib/include/strata/strata.h) over the container and codec modules: every
+// strata::Error and std::exception is caught at the API boundary and returned as a Status.
+#include <algorithm>
+#include <cstring>
+#include <new>
+
+#include "common/error.h"
+#include "container/container.h"
+#include "container/internal.h"
+#include "gltf/accessor.h"
+#include "gltf/sequence_internal.h"
+#include "strata/strata.h"
+
+namespace strata {
+
+using nlohmann::json;
+
+namespace {
+
+template <class F>
+Status guarded(F&& body) {
+  try {
+    body();
+    return {};
+  } catch (const std::bad_alloc&) {
+    return Status::failure("out of memory");
+  } catch (const std::exception& e) {
+    return Status::failure(e.what());
+  }
+}
+
+std::string base64(const std::vector<uint8_t>& bytes) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    uint32_t v = uint32_t(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= uint32_t(bytes[i + 1]) << 8;
+    if (i + 2 < bytes.size()) v |= bytes[i + 2];
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? k[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? k[v & 63] : '=';
+  }
+  return out;
+}
+
+std::string percent_decode(const std::string& uri) {
+  std::string out;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    auto hex = [](char c) { return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1; };
+    if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) >= 0 && hex(uri[i + 2]) >= 0) {
+      out += char(hex(uri[i + 1]) * 16 + hex(uri[i + 2]));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+struct File::Impl {
+  struct Prim {
+    PrimitiveInfo info;
+    StreamHeader header;
+    std::vector<ChunkView> chunks;  // into doc.buffers
+    std::vector<uint32_t> indices;
+    Layers layers;
+    std::vector<Attribute> attributes;
+    std::vector<float> frame0;  // all layers
+  };
+  gltf::Document doc;
+  std::vector<Prim> prims;
+};
+
+struct FrameDecoder::State {
+  std::shared_ptr<const File::Impl> file;  // keeps the chunks alive
+  const File::Impl::Prim* prim = nullptr;
+  std::unique_ptr<SequenceDecoder> decoder;
+  std::vector<uint32_t> kept;   // empty: all vertices
+  std::vector<float> frame;     // V * 3
+  bool deltas = false;
+  uint32_t first = 0, last = 0;
+  uint32_t vertex_count = 0;
+};
+
+namespace {
+
+// Only-JSON documents: external buffers replaced by data: URIs from the loader, so the gltf
+// reader needs no file system.
+std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const BufferLoader& loader) {
+  std::vector<uint8_t> in(data, data + size);
+  if (size >= 4 && std::memcmp(data, "glTF", 4) == 0) return in;
+  json root = json::parse(in.begin(), in.end(), nullptr, false);
+  if (root.is_discarded() || !root.is_object() || !root.contains("buffers") || !root["buffers"].is_array()) return in;
+  bool changed = false;
+  for (json& b : root["buffers"]) {
+    if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string()) continue;
+    std::string uri = b["uri"].get<std::string>();
+    if (uri.compare(0, 5, "data:") == 0) continue;
+    std::vector<uint8_t> bytes;
+    require(loader && loader(percent_decode(uri), &bytes), "external buffer '" + uri + "' is not available");
+    b["uri"] = "data:application/octet-stream;base64," + base64(bytes);
+    changed = true;
+  }
+  if (!changed) return in;
+  std::string text = root.dump();
+  return std::vector<uint8_t>(text.begin(), text.end());
+}
+
+void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::Impl& impl) {
+  std::vector<uint8_t> bytes = inline_buffers(data, size, loader);
+  impl.doc = gltf::parse_document(bytes.data(), bytes.size(), "", "input");
+  gltf::Document& doc = impl.doc;
+  require(container::is_compressed(doc), "the file does not use STRATA_morph_compression");
+  for (const char* key : {"extensionsRequired"})
+    if (doc.json.contains(key))
+      for (const json& e : doc.json[key]) {
+        std::string n = e.is_string() ? e.get<std::string>() : std::string();
+        require(n == container::kExtensionName || n == "KHR_mesh_quantization" || n.compare(0, 13, "KHR_materials") == 0 ||
+                    n == "KHR_texture_transform" || n == "KHR_texture_basisu" || n == "EXT_texture_webp",
+                "the file requires extension " + n + ", which this loader does not support");
+      }
+  for (const container::CompressedInfo& c : container::list_compressed(doc)) {
+    File::Impl::Prim p;
+    const json& prim = doc.json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.primitive)];
+    std::string where = "meshes[" + std::to_string(c.mesh) + "].primitives[" + std::to_string(c.primitive) + "]";
+    container::detail::ParsedExtension ext =
+        container::detail::parse_extension(doc, prim["extensions"][container::kExtensionName], where);
+    p.header = ext.header;
+    p.chunks = ext.chunks;
+    const uint32_t V = p.header.vertex_count;
+    require(prim.contains("indices"), where + ": has no indices");
+    p.indices = gltf::read_indices(doc, prim["indices"].get<int>());
+    require(p.indices.size() % 3 == 0, where + ": index count is not a multiple of 3");
+    for (uint32_t i : p.indices) require(i < V, where + ": index out of range");
+    require(prim.contains("targets") && prim["targets"].is_array() && prim["targets"].size() + 1 == p.header.frame_count,
+            where + ": the number of morph targets does not match the stream's frames");
+    require(prim["attributes"].contains("POSITION") &&
+                gltf::accessor_info(doc, prim["attributes"]["POSITION"].get<int>()).count == V,
+            where + ": POSITION count does not match the stream's vertex count");
+    DecomposeOptions d;
+    d.layer_count = int(p.header.layer_count);
+    p.layers = decompose(p.indices.data(), p.indices.size(), V, d);
+    check_layers_match(p.header, p.layers);
+    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+      if (it.key() == "POSITION") continue;
+      gltf::AccessorInfo ai = gltf::accessor_info(doc, it->get<int>());
+      require(ai.count == V && ai.components <= 4, where + ".attributes." + it.key() + ": not a per-vertex attribute");
+      Attribute a;
+      a.name = it.key();
+      a.component_type = ai.component_type;
+      a.components = ai.components;
+      a.normalized = ai.normalized;
+      a.data = container::detail::accessor_bytes(doc, it->get<int>());
+      p.attributes.push_back(std::move(a));
+    }
+    PrimitiveInfo& info = p.info;
+    info.mesh = c.mesh;
+    info.primitive = c.primitive;
+    const json& mesh = doc.json["meshes"][size_t(c.mesh)];
+    if (mesh.contains("name") && mesh["name"].is_string()) info.name = mesh["name"].get<std::string>();
+    info.vertex_count = V;
+    info.triangle_count = uint32_t(p.indices.size() / 3);
+    info.frame_count = p.header.frame_count;
+    info.layer_count = p.header.layer_count;
+    info.layer_vertex_counts = p.header.layer_vertex_counts;
+    info.layer_bytes = c.layer_bytes;
+    info.step = p.header.step;
+    auto times = gltf::detail::animation_frame_times(doc, size_t(c.mesh), p.header.frame_count - 1);
+    info.times = times ? *times : gltf::detail::default_frame_times(p.header.frame_count);
+    impl.prims.push_back(std::move(p));
+  }
+  // Frame 0 of every primitive (for normals' seam groups), now that the chunk views are final.
+  for (File::Impl::Prim& p : impl.prims) {
+    SequenceDecoder decoder(p.header, p.chunks, p.layers, p.header.layer_count);
+    p.frame0.resize(size_t(p.header.vertex_count) * 3);
+    uint32_t index = 0;
+    require(decoder.next(p.frame0.data(), &index) && index == 0, "the stream does not start with frame 0");
+  }
+}
+
+std::vector<uint32_t> kept_vertices(const File::Impl::Prim& p, uint32_t max_layer) {
+  std::vector<uint32_t> kept;
+  if (max_layer >= p.header.layer_count) return kept;
+  for (uint32_t v = 0; v < p.header.vertex_count; ++v)
+    if (p.layers.layer_of_vertex[v] <= max_layer) kept.push_back(v);
+  return kept;
+}
+
+uint32_t clamp_layer(const File::Impl::Prim& p, uint32_t max_layer) {
+  return max_layer == 0 || max_layer > p.header.layer_count ? p.header.layer_count : max_layer;
+}
+
+}  // namespace
+
+File::File() = default;
+File::~File() = default;
+File::File(File&&) noexcept = default;
+File& File::operator=(File&&) noexcept = default;
+
+Status File::open(const uint8_t* data, size_t size, const BufferLoader& loader, File* out) {
+  if (!out) return Status::failure("no output File given");
+  return guarded([&] {
+    require(data != nullptr || size == 0, "no data");
+    auto impl = std::make_shared<Impl>();
+    build(data, size, loader, *impl);
+    out->impl_ = std::move(impl);
+  });
+}
+
+Status File::open(const uint8_t* data, size_t size, const std::map<std::string, std::vector<uint8_t>>& buffers,
+                  File* out) {
+  BufferLoader loader = [&buffers](const std::string& uri, std::vector<uint8_t>* bytes) {
+    auto it = buffers.find(uri);
+    if (it == buffers.end()) return false;
+    *bytes = it->second;
+    return true;
+  };
+  return open(data, size, loader, out);
+}
+
+size_t File::primitive_count() const { return impl_ ? impl_->prims.size() : 0; }
+
+const PrimitiveInfo& File::primitive(size_t index) const {
+  static const PrimitiveInfo empty{};
+  if (!impl_ || index >= impl_->prims.size()) return empty;
+  return impl_->prims[index].info;
+}
+
+Status File::decode_static(size_t index, uint32_t max_layer, StaticMesh* out) const {
+  if (!impl_ || index >= impl_->prims.size() || !out) return Status::failure("no such primitive");
+  return guarded([&] {
+    const Impl::Prim& p = impl_->prims[index];
+    uint32_t l = clamp_layer(p, max_layer);
+    StaticMesh m;
+    m.original_vertex = kept_vertices(p, l);
+    if (m.original_vertex.empty()) {
+      m.vertex_count = p.header.vertex_count;
+      m.indices = p.indices;
+      m.attributes = p.attributes;
+    } else {
+      std::vector<uint32_t> renumber(p.header.vertex_count, 0xffffffffu);
+      for (size_t i = 0; i < m.original_vertex.size(); ++i) renumber[m.original_vertex[i]] = uint32_t(i);
+      m.vertex_count = uint32_t(m.original_vertex.size());
+      m.indices = p.layers.lod_indices[l - 1];
+      for (uint32_t& i : m.indices) i = renumber[i];
+      for (const Attribute& a : p.attributes) {
+        Attribute s = a;
+        size_t element = a.data.size() / p.header.vertex_count;
+        s.data.resize(m.original_vertex.size() * element);
+        for (size_t i = 0; i < m.original_vertex.size(); ++i)
+          std::memcpy(s.data.data() + i * element, a.data.data() + size_t(m.original_vertex[i]) * element, element);
+        m.attributes.push_back(std::move(s));
+      }
+    }
+    *out = std::move(m);
+  });
+}
+
+Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool deltas, float* out) const {
+  if (!out) return Status::failure("no output buffer");
+  FrameDecoder d;
+  Status s = d.open(*this, index, max_layer, deltas, frame, frame + 1);
+  if (!s) return s;
+  uint32_t f = 0;
+  bool done = false;
+  s = d.next(out, &f, &done);
+  if (s && done) return Status::failure("frame " + std::to_string(frame) + " is out of range");
+  return s;
+}
+
+Status File::compute_normals(size_t index, uint32_t max_layer, const float* positions, float* normals) const {
+  if (!impl_ || index >= impl_->prims.size() || !positions || !normals) return Status::failure("no such primitive");
+  return guarded([&] {
+    const Impl::Prim& p = impl_->prims[index];
+    uint32_t l = clamp_layer(p, max_layer);
+    std::vector<uint32_t> kept = kept_vertices(p, l);
+    if (kept.empty()) {
+      std::vector<uint32_t> groups = container::position_groups(p.frame0.data(), p.header.vertex_count);
+      container::vertex_normals(positions, p.header.vertex_count, p.indices.data(), p.indices.size(), groups, normals);
+      return;
+    }
+    std::vector<float> base(kept.size() * 3);
+    std::vector<uint32_t> renumber(p.header.vertex_count, 0);
+    for (size_t i = 0; i < kept.size(); ++i) {
+      renumber[kept[i]] = uint32_t(i);
+      std::memcpy(&base[i * 3], &p.frame0[size_t(kept[i]) * 3], 3 * sizeof(float));
+    }
+    std::vector<uint32_t> tri = p.layers.lod_indices[l - 1];
+    for (uint32_t& i : tri) i = renumber[i];
+    std::vector<uint32_t> groups = container::position_groups(base.data(), uint32_t(kept.size()));
+    container::vertex_normals(positions, uint32_t(kept.size()), tri.data(), tri.size(), groups, normals);
+  });
+}
+
+FrameDecoder::FrameDecoder() = default;
+FrameDecoder::~FrameDecoder() = default;
+FrameDecoder::FrameDecoder(FrameDecoder&&) noexcept = default;
+FrameDecoder& FrameDecoder::operator=(FrameDecoder&&) noexcept = default;
+
+Status FrameDecoder::open(const File& file, size_t index, uint32_t max_layer, bool deltas, uint32_t first, uint32_t last) {
+  state_.reset();
+  if (!file.impl_ || index >= file.impl_->prims.size()) return Status::failure("no such primitive");
+  return guarded([&] {
+    auto s = std::make_unique<State>();
+    s->file = file.impl_;
+    s->prim = &file.impl_->prims[index];
+    const File::Impl::Prim& p = *s->prim;
+    uint32_t l = clamp_layer(p, max_layer);
+    s->kept = kept_vertices(p, l);
+    s->vertex_count = s->kept.empty() ? p.header.vertex_count : uint32_t(s->kept.size());
+    s->deltas = deltas;
+    s->first = first;
+    s->last = last == 0 ? p.header.frame_count : std::min(last, p.header.frame_count);
+    s->frame.resize(size_t(p.header.vertex_count) * 3);
+    s->decoder = std::make_unique<SequenceDecoder>(p.header, p.chunks, p.layers, l);
+    state_ = std::move(s);
+  });
+}
+
+uint32_t FrameDecoder::vertex_count() const { return state_ ? state_->vertex_count : 0; }
+
+Status FrameDecoder::next(float* out, uint32_t* frame, bool* done) {
+  if (!state_ || !out || !done) return Status::failure("decoder not open");
+  return guarded([&] {
+    State& s = *state_;
+    const File::Impl::Prim& p = *s.prim;
+    *done = false;
+    uint32_t f = 0;
+    // Frames come out in display order; skip those before the range.
+    for (;;) {
+      if (!s.decoder->next(s.frame.data(), &f) || f >= s.last) {
+        *done = true;
+        return;
+      }
+      if (f >= s.first) break;
+    }
+    if (frame) *frame = f;
+    const float* base = p.frame0.data();
+    if (s.kept.empty()) {
+      for (size_t i = 0; i < s.frame.size(); ++i)
+        out[i] = s.deltas ? container::detail::target_delta(base[i], s.frame[i]) : s.frame[i];
+    } else {
+      for (size_t i = 0; i < s.kept.size(); ++i)
+        for (size_t k = 0; k < 3; ++k) {
+          size_t src = size_t(s.kept[i]) * 3 + k;
+          out[i * 3 + k] = s.deltas ? container::detail::target_delta(base[src], s.frame[src]) : s.frame[src];
+        }
+    }
+  });
+}
+
+}  // namespace strata

@@ -1,0 +1,335 @@
+// STRATA_morph_compression: encode_document / decode_document on the bundled samples, the
+// Khronos samples and the real sequences (skipped when absent), the validator on both files,
+// error bounds, untouched JSON, --max-layer output, and refused inconsistent extension data.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "common/error.h"
+#include "container/container.h"
+#include "gltf/gltf.h"
+#include "metrics/metrics.h"
+
+namespace strata {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string scratch(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/container/" + info->test_suite_name() + "." +
+                    info->name() + "/" + name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Khronos validator: 0 = clean, 1 = errors or warnings, -1 = not installed. `allow_ours`: the
+// compressed file may carry UNSUPPORTED_EXTENSION information (infos never fail anyway).
+int validate(const std::string& file, std::string* log, bool allow_ours) {
+  std::string script = std::string(STRATA_SOURCE_DIR) + "/scripts/validate-gltf.mjs";
+  if (!fs::exists(std::string(STRATA_SOURCE_DIR) + "/node_modules/gltf-validator")) return -1;
+  std::string out = file + ".validator.txt";
+  std::string cmd = "node '" + script + "' " + (allow_ours ? "--allow UNSUPPORTED_EXTENSION " : "") + "'" + file +
+                    "' > '" + out + "' 2>&1";
+  int rc = std::system(cmd.c_str());
+  std::ifstream in(out);
+  std::stringstream s;
+  s << in.rdbuf();
+  *log = s.str();
+  return WEXITSTATUS(rc);
+}
+
+struct RoundTrip {
+  container::EncodeResult encoded;
+  gltf::Document compressed;  // as read back from the file
+  gltf::Document decoded;     // decode_document of that, read back from its file
+  std::string compressed_path, decoded_path;
+};
+
+RoundTrip round_trip(const std::string& input, const container::ContainerOptions& o, const std::string& dir,
+                     const container::DecodeOptions& d = {}) {
+  RoundTrip r;
+  gltf::Document doc = gltf::read_document(input);
+  r.encoded = container::encode_document(doc, o);
+  r.compressed_path = dir + "/compressed.glb";
+  gltf::write_document(r.encoded.document, r.compressed_path, container::write_options());
+  r.compressed = gltf::read_document(r.compressed_path);
+  r.decoded_path = dir + "/decoded.glb";
+  gltf::write_document(container::decode_document(r.compressed, d), r.decoded_path);
+  r.decoded = gltf::read_document(r.decoded_path);
+  return r;
+}
+
+void expect_valid(const RoundTrip& r) {
+  std::string log;
+  int rc = validate(r.compressed_path, &log, true);
+  if (rc == -1) return;
+  EXPECT_EQ(rc, 0) << log;
+  rc = validate(r.decoded_path, &log, false);
+  EXPECT_EQ(rc, 0) << log;
+}
+
+// Every compressed primitive of the file within its bound, checked on what a viewer shows.
+void expect_within_bounds(const std::string& input, const RoundTrip& r, double max_kg) {
+  std::vector<gltf::SequencePrimitive> original = gltf::extract_sequences(gltf::read_document(input));
+  std::vector<gltf::SequencePrimitive> from_compressed = container::read_sequences(r.compressed);
+  std::vector<gltf::SequencePrimitive> from_decoded = gltf::extract_sequences(r.decoded);
+  ASSERT_EQ(original.size(), r.encoded.primitives.size());
+  ASSERT_EQ(from_compressed.size(), original.size());
+  ASSERT_EQ(from_decoded.size(), original.size());
+  for (size_t i = 0; i < original.size(); ++i) {
+    const container::PrimitiveReport& p = r.encoded.primitives[i];
+    ErrorMetrics a = compare_sequences(original[i].sequence, from_compressed[i].sequence);
+    ErrorMetrics b = compare_sequences(original[i].sequence, from_decoded[i].sequence);
+    // The bound holds on the stream; base + delta in float may add rounding of the coordinates.
+    double slack = 1e-6 * (1 + a.max_abs);
+    EXPECT_LE(a.max_abs, p.error_bound + slack) << input << " primitive " << i;
+    EXPECT_EQ(a.max_abs, b.max_abs);
+    EXPECT_NEAR(a.kg, p.kg, 1e-9 + 1e-6 * p.kg);
+    if (max_kg > 0) EXPECT_LE(a.kg, max_kg);
+    EXPECT_EQ(from_decoded[i].sequence.indices, original[i].sequence.indices);
+    EXPECT_EQ(from_decoded[i].sequence.times, original[i].sequence.times);
+  }
+}
+
+std::vector<std::string> bundled_samples() {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(std::string(STRATA_SOURCE_DIR) + "/samples"))
+    if (e.path().extension() == ".glb") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(Container, BundledSamplesRoundTrip) {
+  auto samples = bundled_samples();
+  ASSERT_FALSE(samples.empty());
+  for (const std::string& s : samples) {
+    SCOPED_TRACE(s);
+    container::ContainerOptions o;
+    o.codec.bits = 10;
+    o.codec.group_size = 16;
+    RoundTrip r = round_trip(s, o, scratch(fs::path(s).stem().string()));
+    EXPECT_TRUE(container::is_compressed(r.compressed));
+    EXPECT_FALSE(container::is_compressed(r.decoded));
+    expect_valid(r);
+    expect_within_bounds(s, r, 0);
+    // The weights animation went sparse and still plays the same frames.
+    EXPECT_EQ(r.encoded.compacted_weight_accessors, 1);
+    EXPECT_LT(r.encoded.weights_bytes_after * 4, r.encoded.weights_bytes_before);
+    EXPECT_LT(fs::file_size(r.compressed_path), fs::file_size(s) / 3);
+  }
+}
+
+TEST(Container, ErrorSearchMeetsTargetAndIsCoarse) {
+  std::string s = std::string(STRATA_SOURCE_DIR) + "/samples/cloth.glb";
+  container::ContainerOptions o;
+  o.target_kg = 0.5;
+  RoundTrip r = round_trip(s, o, scratch("cloth"));
+  expect_within_bounds(s, r, 0.5);
+  ASSERT_EQ(r.encoded.primitives.size(), 1u);
+  const auto& p = r.encoded.primitives[0];
+  EXPECT_GT(p.search_steps, 1);
+  // Coarse: a step 3% larger would break the target (KG is close to it).
+  EXPECT_GT(p.kg, 0.5 * 0.9);
+}
+
+TEST(Container, MaxLayerGivesACoarserValidMesh) {
+  std::string s = std::string(STRATA_SOURCE_DIR) + "/samples/closed-deform.glb";
+  container::ContainerOptions o;
+  container::DecodeOptions d;
+  d.max_layer = 1;
+  RoundTrip r = round_trip(s, o, scratch("lod"), d);
+  ASSERT_GE(r.encoded.primitives[0].layers, 2u);
+  expect_valid(r);
+  auto seq = gltf::extract_sequences(r.decoded);
+  ASSERT_EQ(seq.size(), 1u);
+  EXPECT_LT(seq[0].sequence.vertex_count, r.encoded.primitives[0].vertices);
+  EXPECT_EQ(seq[0].sequence.frame_count(), r.encoded.primitives[0].frames);
+  EXPECT_GT(seq[0].sequence.triangle_count(), 0u);
+}
+
+TEST(Container, NormalTargetsFollowTheDecodedPositions) {
+  // closed-deform has NORMAL? If not, normals are simply not generated; check either way.
+  std::string s = std::string(STRATA_SOURCE_DIR) + "/samples/uv-seam.glb";
+  RoundTrip r = round_trip(s, {}, scratch("normals"));
+  const json& prim = r.decoded.json["meshes"][0]["primitives"][0];
+  bool has_normal = prim["attributes"].contains("NORMAL");
+  for (const json& t : prim["targets"]) EXPECT_EQ(t.contains("NORMAL"), has_normal);
+  container::DecodeOptions d;
+  d.normals = false;
+  gltf::Document plain = container::decode_document(r.compressed, d);
+  for (const json& t : plain.json["meshes"][0]["primitives"][0]["targets"]) EXPECT_FALSE(t.contains("NORMAL"));
+}
+
+TEST(Container, VertexNormalsShareSeams) {
+  // Two triangles of a flat square, the shared edge's vertices duplicated (a seam).
+  float p[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, /* split copies: */ 0, 0, 0, 1, 1, 0, 0, 1, 0};
+  uint32_t idx[] = {0, 1, 2, 3, 4, 5};
+  std::vector<uint32_t> groups = container::position_groups(p, 6);
+  EXPECT_EQ(groups[3], 0u);
+  EXPECT_EQ(groups[4], 2u);
+  float n[18];
+  container::vertex_normals(p, 6, idx, 6, groups, n);
+  for (int v = 0; v < 6; ++v) {
+    EXPECT_FLOAT_EQ(n[v * 3 + 2], 1.0f);
+    EXPECT_FLOAT_EQ(n[v * 3 + 0], 0.0f);
+  }
+}
+
+// JSON of `a` and `b` equal apart from accessors, bufferViews, buffers, the declarations and the
+// compressed primitives' attributes/indices/targets/extensions.
+void expect_same_apart_from_geometry(json a, json b) {
+  for (json* j : {&a, &b}) {
+    for (const char* k : {"accessors", "bufferViews", "buffers", "extensionsUsed", "extensionsRequired"}) j->erase(k);
+    if (j->contains("meshes"))
+      for (json& m : (*j)["meshes"])
+        for (json& p : m["primitives"])
+          for (const char* k : {"attributes", "indices", "targets", "extensions"}) p.erase(k);
+    if (j->contains("animations"))
+      for (json& an : (*j)["animations"])
+        for (json& s : an["samplers"]) s.erase("output");  // a copy when the accessor was shared
+  }
+  EXPECT_EQ(a.dump(1), b.dump(1));
+}
+
+void khronos_sample(const std::string& name, size_t min_primitives) {
+  std::string path = std::string(STRATA_DATA_DIR) + "/gltf-samples/" + name;
+  std::string file;
+  if (fs::exists(path))
+    for (const auto& e : fs::recursive_directory_iterator(path))
+      if (e.path().extension() == ".glb" || e.path().extension() == ".gltf") {
+        if (file.empty() || e.path().string() < file) file = e.path().string();
+      }
+  if (file.empty()) GTEST_SKIP() << name << " not in " << STRATA_DATA_DIR;
+  container::ContainerOptions o;
+  o.codec.bits = 14;
+  RoundTrip r = round_trip(file, o, scratch(name));
+  EXPECT_GE(r.encoded.primitives.size(), min_primitives);
+  expect_valid(r);
+  expect_within_bounds(file, r, 0);
+  gltf::Document original = gltf::read_document(file);
+  expect_same_apart_from_geometry(original.json, r.decoded.json);
+  expect_same_apart_from_geometry(original.json, r.compressed.json);
+}
+
+TEST(Container, SkinPlusMorphRoundTrip) { khronos_sample("RobotExpressive", 1); }
+TEST(Container, MultiPrimitiveRoundTrip) { khronos_sample("MorphPrimitivesTest", 2); }
+TEST(Container, AnimatedMorphCubeRoundTrip) { khronos_sample("AnimatedMorphCube", 1); }
+TEST(Container, MorphStressTestRoundTrip) { khronos_sample("MorphStressTest", 1); }
+
+// Corrupting the compressed JSON: each case must be refused with a message naming the problem.
+class Corrupt : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    gltf::Document doc = gltf::read_document(std::string(STRATA_SOURCE_DIR) + "/samples/cloth.glb");
+    container::ContainerOptions o;
+    o.layers.layer_count = 3;
+    path_ = scratch("c") + "/c.glb";
+    gltf::write_document(container::encode_document(doc, o).document, path_, container::write_options());
+    doc_ = gltf::read_document(path_);
+  }
+  json& ext() { return doc_.json["meshes"][0]["primitives"][0]["extensions"][container::kExtensionName]; }
+  void expect_refused(const std::string& fragment) {
+    try {
+      container::decode_document(doc_);
+      ADD_FAILURE() << "accepted; expected an error containing '" << fragment << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  }
+  std::string path_;
+  gltf::Document doc_;
+};
+
+TEST_F(Corrupt, Intact) { EXPECT_NO_THROW(container::decode_document(doc_)); }
+TEST_F(Corrupt, MissingLayer) {
+  ext()["layers"].erase(ext()["layers"].size() - 1);
+  expect_refused("layers");
+}
+TEST_F(Corrupt, LayerViewsSwapped) {
+  std::swap(ext()["layers"][0], ext()["layers"][1]);
+  expect_refused("bytes");
+}
+TEST_F(Corrupt, TruncatedHeaderView) {
+  size_t v = ext()["header"].get<size_t>();
+  doc_.json["bufferViews"][v]["byteLength"] = doc_.json["bufferViews"][v]["byteLength"].get<size_t>() - 4;
+  expect_refused("header");
+}
+TEST_F(Corrupt, HeaderPointsAtALayer) {
+  ext()["header"] = ext()["layers"][0];
+  expect_refused("header");
+}
+TEST_F(Corrupt, BadBufferViewIndex) {
+  ext()["layers"][0] = 100000;
+  expect_refused("does not exist");
+}
+TEST_F(Corrupt, WrongFrameCount) {
+  ext()["frameCount"] = 7;
+  expect_refused("frameCount");
+}
+TEST_F(Corrupt, MissingTarget) {
+  doc_.json["meshes"][0]["primitives"][0]["targets"].erase(0);
+  expect_refused("morph targets");
+}
+TEST_F(Corrupt, ConnectivityDoesNotMatch) {
+  // Other triangles (a valid index list of the same length) give another decomposition.
+  json& prim = doc_.json["meshes"][0]["primitives"][0];
+  std::vector<uint32_t> idx = gltf::read_indices(doc_, prim["indices"].get<int>());
+  std::vector<uint32_t> fewer(idx.begin(), idx.begin() + std::ptrdiff_t(idx.size() / 2));
+  prim["indices"] = gltf::add_index_accessor(doc_, fewer.data(), fewer.size());
+  expect_refused("");
+}
+TEST_F(Corrupt, CorruptChunkBytes) {
+  size_t v = ext()["layers"][0].get<size_t>();
+  const json& view = doc_.json["bufferViews"][v];
+  size_t off = view.value("byteOffset", size_t(0)), len = view["byteLength"].get<size_t>();
+  for (size_t i = 0; i < len; ++i) doc_.buffers[0][off + i] = uint8_t(i * 37 + 11);
+  // Either refused or decoded to something: never a crash or hang. Random bytes usually pass the
+  // range decoder, so only require no crash here.
+  try {
+    container::decode_document(doc_);
+  } catch (const Error&) {
+  }
+}
+TEST_F(Corrupt, EncodingTwiceIsRefused) {
+  try {
+    container::encode_document(doc_, {});
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("already"), std::string::npos) << e.what();
+  }
+}
+
+// The real sequences at KG 0.15: the targets of the issue (whole .glb, bpvf).
+void real_sequence(const std::string& name, double max_bpvf) {
+  std::string file = std::string(STRATA_DATA_DIR) + "/" + name;
+  if (!fs::exists(file)) GTEST_SKIP() << file << " absent";
+  container::ContainerOptions o;
+  o.target_kg = 0.15;
+  o.codec.group_size = 16;
+  o.codec.threads = 2;
+  RoundTrip r = round_trip(file, o, scratch(name));
+  expect_valid(r);
+  expect_within_bounds(file, r, 0.15);
+  uint64_t vf = 0;
+  for (const auto& p : r.encoded.primitives) vf += uint64_t(p.vertices) * p.frames;
+  double bpvf = double(fs::file_size(r.compressed_path)) * 8 / double(vf);
+  RecordProperty("bpvf", std::to_string(bpvf));
+  std::printf("%s: %llu bytes, %.3f bpvf at KG %.4f\n", name.c_str(), (unsigned long long)fs::file_size(r.compressed_path),
+              bpvf, r.encoded.primitives[0].kg);
+  EXPECT_LE(bpvf, max_bpvf);
+}
+
+TEST(ContainerRealData, Chicken) { real_sequence("chicken.glb", 4.4); }
+TEST(ContainerRealData, Cow) { real_sequence("cow.glb", 5.3); }
+
+}  // namespace
+}  // namespace strata
