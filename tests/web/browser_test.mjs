@@ -5,7 +5,8 @@
 //
 // DIR holds cases written by tests/web/web_test.cpp (manifest.jsonl; NAME.stream, NAME.idx,
 // NAME.f32 = the native decoder's frames) and optionally NAME.glb files listed in glb.jsonl
-// ({ "name", "vertexCount", "frameCount", "frames": NAME.f32 of the native decode of its stream }).
+// ({ "name", "vertexCount", "frameCount", "reference" }: the reference holds what `strata decode`
+// wrote for the first primitive: base POSITION, then every target's POSITION).
 // For each selected case the viewer loads it, and the test checks that the decoded positions of a
 // few frames are the native bytes, that the animation advances, and that a screenshot is not
 // blank. Exit 0 = all passed, 1 = a check failed, 77 = chromium or playwright-core is missing.
@@ -78,6 +79,20 @@ async function checkFrames(page, label, expected, vertexCount, frameCount) {
     let same = a.length === b.length;
     for (let i = 0; same && i < a.length; ++i) same = a[i] === b[i];
     check(same, `${label}: frame ${k} decoded in Chromium equals the native frame (${n} floats)`);
+  }
+}
+
+// The glTF geometry the plugin filled equals the native `strata decode` output: POSITION (frame 0)
+// and the deltas of a few targets.
+async function checkGeometry(page, label, reference, vertexCount, frameCount) {
+  const n = vertexCount * 3;
+  for (const k of [...new Set([0, 1, frameCount >> 1, frameCount - 1])].filter((k) => k < frameCount)) {
+    const got = await page.evaluate((f) => window.strataViewer.geometryArray(f), k);
+    const a = new Uint32Array(Float32Array.from(got || []).buffer);
+    const b = new Uint32Array(reference.slice(k * n, (k + 1) * n).buffer);
+    let same = a.length === b.length;
+    for (let i = 0; same && i < a.length; ++i) same = a[i] === b[i];
+    check(same, `${label}: ${k ? `morph target ${k - 1}` : 'POSITION'} equals the native strata decode output (${n} floats)`);
   }
 }
 
@@ -180,7 +195,7 @@ try {
     await checkScreenshot(page, label, c.name === 'chicken' ? shot : null);
   }
   for (const g of glbs) {
-    const frames = floatsOf(path.join(dir, g.frames));
+    const reference = floatsOf(path.join(dir, g.reference));
     for (const worker of ['0', '1']) {
       const label = `${g.name}${worker === '1' ? ' (worker)' : ''}`;
       const summary = await openViewer(page, base, `url=/data/${g.name}&worker=${worker}`);
@@ -188,7 +203,7 @@ try {
       check(summary.animations >= 1, `${label}: ${summary.animations} animation(s) for AnimationMixer`);
       if (summary.primitives.length === 0) continue;
       speed(label, summary.primitives[0]);
-      await checkFrames(page, label, frames, g.vertexCount, g.frameCount);
+      await checkGeometry(page, label, reference, g.vertexCount, g.frameCount);
       await checkAdvances(page, label);
       if (worker === '0') await checkScreenshot(page, label, null);
     }

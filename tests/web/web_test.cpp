@@ -21,6 +21,7 @@
 
 #include "codec/codec.h"
 #include "common/error.h"
+#include "gltf/accessor.h"
 #include "gltf/gltf.h"
 #include "layers/layers.h"
 #include "synth/synth.h"
@@ -272,6 +273,41 @@ TEST(WebWasm, DecoderModuleRejectsBadArguments) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// Container cases for the browser test: INPUT encoded by `strata encode`, and as reference the
+// arrays `strata decode` writes for its first primitive (base POSITION = frame 0, then each
+// target's POSITION = frame k - frame 0), which the plugin must reproduce bit for bit. Returns
+// false (and why) when the CLI cannot encode yet.
+bool write_glb_case(const std::string& dir, const std::string& input, const std::string& name, std::string* why,
+                    std::string* manifest) {
+  const std::string cli = std::string(STRATA_BINARY_DIR) + "/bin/strata";
+  const std::string glb = dir + "/" + name + ".glb", decoded = dir + "/" + name + ".decoded.glb";
+  RunResult r = run(cli + " encode " + input + " -o " + glb);
+  if (r.status != 0) {
+    *why = "strata encode " + input + ": " + r.output;
+    return false;
+  }
+  r = run(cli + " decode " + glb + " -o " + decoded + " --no-normals");
+  if (r.status != 0) r = run(cli + " decode " + glb + " -o " + decoded);
+  if (r.status != 0) {
+    *why = "strata decode " + glb + ": " + r.output;
+    return false;
+  }
+  const gltf::Document doc = gltf::read_document(decoded);
+  const nlohmann::json& prim = doc.json.at("meshes").at(0).at("primitives").at(0);
+  std::vector<float> ref = gltf::read_accessor_floats(doc, prim.at("attributes").at("POSITION").get<int>());
+  const uint32_t vertex_count = uint32_t(ref.size() / 3);
+  size_t frames = 1;
+  for (const auto& target : prim.at("targets")) {
+    const std::vector<float> delta = gltf::read_accessor_floats(doc, target.at("POSITION").get<int>());
+    ref.insert(ref.end(), delta.begin(), delta.end());
+    ++frames;
+  }
+  write_file(dir + "/" + name + ".ref.f32", ref.data(), ref.size() * 4);
+  *manifest += "{\"name\":\"" + name + ".glb\",\"vertexCount\":" + std::to_string(vertex_count) + ",\"frameCount\":" +
+               std::to_string(frames) + ",\"reference\":\"" + name + ".ref.f32\"}\n";
+  return true;
+}
+
 // The viewer page in headless Chromium: the raw streams written above (and the .glb cases, once
 // written) decode to the native bytes, play, and render. Skips only when chromium or
 // playwright-core is not installed (the script exits 77).
@@ -281,6 +317,14 @@ TEST(WebBrowser, ViewerDecodesPlaysAndRenders) {
   const std::string dir = std::string(STRATA_BINARY_DIR) + "/web-test/browser";
   const std::string speeds = write_cases(dir, true);
   std::printf("%s", speeds.c_str());
+  // Container files, while `strata encode` can make them (the container is issue 5's).
+  std::string glbs, why;
+  const std::string chicken = std::string(STRATA_DATA_DIR) + "/chicken.glb";
+  if (write_glb_case(dir, source("samples/cloth.glb"), "cloth", &why, &glbs) && std::filesystem::exists(chicken)) {
+    write_glb_case(dir, chicken, "chicken", &why, &glbs);
+  }
+  if (glbs.empty()) std::printf("no STRATA_morph_compression files tested: %s\n", why.c_str());
+  write_file(dir + "/glb.jsonl", glbs.data(), glbs.size());
   const RunResult r = run("node " + source("tests/web/browser_test.mjs") + " " + dir + " " + dir + "/screenshot.png");
   std::printf("%s", r.output.c_str());
   if (r.status == 77) GTEST_SKIP() << r.output;

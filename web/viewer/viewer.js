@@ -11,7 +11,8 @@
 //
 // window.strataViewer exposes the state for scripts (tests/web/browser_test.mjs):
 //   ready (a promise of the summary), summary, error, frame(), framePositions(k) (the decoded frame k
-//   of the first compressed primitive, when it was kept), and the three.js objects.
+//   of the first compressed primitive, when it was kept), geometryArray(k) (its POSITION for k = 0,
+//   else morph target k-1), and the three.js objects.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
@@ -45,6 +46,7 @@ const state = {
   ready: null, summary: null, error: null, root: null, mixer: null, morphMesh: null, frames: null, vertexCount: 0,
   frame: () => currentFrame(),
   framePositions: (k) => framePositions(k),
+  geometryArray: (k) => geometryArray(k),
   renderer, scene, camera,
 };
 window.strataViewer = state;
@@ -74,6 +76,14 @@ function framePositions(k) {
   if (!state.frames) return null;
   const n = state.vertexCount * 3;
   return Array.from(state.frames.subarray(k * n, (k + 1) * n));
+}
+
+// What the renderer holds for the first morph mesh: POSITION (k = 0) or morph target k-1.
+function geometryArray(k) {
+  const g = state.morphMesh && state.morphMesh.geometry;
+  if (!g) return null;
+  const a = k === 0 ? g.attributes.position : (g.morphAttributes.position || [])[k - 1];
+  return a ? Array.from(a.array) : null;
 }
 
 function row(name, value) {
