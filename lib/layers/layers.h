@@ -39,8 +39,10 @@ struct Layers {
   std::vector<uint32_t> neighbour_offsets;
   std::vector<uint32_t> neighbour_vertices;
   // lod_indices[l-1]: triangle list of the simplified connectivity made of V_1..V_l, in original
-  // vertex numbering. lod_indices[L-1] is the input triangle list (after dropping what the
-  // decomposition could not use, e.g. degenerate triangles).
+  // vertex numbering. lod_indices[L-1] is the input triangle list without the triangles that
+  // repeat an index (duplicate and non-manifold triangles stay, in every LOD). The listing order
+  // and corner rotation follow the input; spec/layers.md binds LODs only as sets of oriented
+  // triangles.
   std::vector<std::vector<uint32_t>> lod_indices;
 
   const uint32_t* neighbours_begin(uint32_t v) const { return neighbour_vertices.data() + neighbour_offsets[v]; }
@@ -49,11 +51,13 @@ struct Layers {
 
 // Decomposes the connectivity (triangle list over vertex_count vertices) into layers.
 // Triangles with a repeated index are dropped first. The result depends only on the multiset of
-// oriented triangles (not on their order or starting corner) and on the vertex numbering: seeds and
+// oriented triangles (not on their order or starting corner; except lod_indices' listing order)
+// and on the vertex numbering: seeds and
 // ring starts use indices, so relabelling the vertices in an order-preserving way gives the same
 // decomposition relabelled, while a general permutation gives another (equally valid) one.
 // Linear time in the number of triangles. Algorithm: layers/decompose.cpp.
-// Throws Error on an index out of range, an index count not a multiple of 3, or a bad layer count.
+// Throws Error on an index out of range, an index count not a multiple of 3, a bad layer count,
+// more than 2^28 triangles or a vertex count of 2^32 - 1 or more.
 Layers decompose(const uint32_t* indices, size_t index_count, uint32_t vertex_count,
                  const DecomposeOptions& options);
 
