@@ -80,6 +80,34 @@ export class StrataPlugin {
     return null;
   }
 
+  // The Draco bufferViews of compressed primitives, padded with zeros: Draco decoders up to 1.5.6
+  // refuse sequential compressed connectivity unless 3 bytes per face follow it (draco #1013,
+  // fixed in 1.5.7), and the Draco builds that ship with three.js and browsers are older. A valid
+  // Draco stream never reads the padding.
+  loadBufferView(index) {
+    if (!this.dracoViews) {
+      this.dracoViews = new Map();  // bufferView -> face count
+      const json = this.parser.json;
+      for (const mesh of json.meshes || []) {
+        for (const p of mesh.primitives || []) {
+          const draco = p.extensions && p.extensions[DRACO];
+          if (!draco || !p.extensions[EXTENSION_NAME] || !Number.isInteger(draco.bufferView)) continue;
+          const indices = json.accessors && json.accessors[p.indices];
+          const faces = indices && Number.isInteger(indices.count) ? Math.floor(indices.count / 3) : 0;
+          this.dracoViews.set(draco.bufferView, Math.max(faces, this.dracoViews.get(draco.bufferView) || 0));
+        }
+      }
+    }
+    if (!this.dracoViews.has(index)) return null;  // GLTFLoader's own loadBufferView
+    return this.parser.loadBufferView(index).then((buffer) => {
+      // Bounded like the native reader: no Draco mesh codes more than 64 indices per byte.
+      const faces = Math.min(this.dracoViews.get(index), 64 * buffer.byteLength);
+      const padded = new Uint8Array(buffer.byteLength + 3 * faces + 64);
+      padded.set(new Uint8Array(buffer));
+      return padded.buffer;
+    });
+  }
+
   loadMesh(meshIndex) {
     const meshDef = this.parser.json.meshes[meshIndex];
     const compressed = meshDef.primitives.some((p) => p.extensions && p.extensions[EXTENSION_NAME]);

@@ -40,7 +40,7 @@ sun.position.set(1, 2, 1.5);
 scene.add(sun);
 const camera = new THREE.PerspectiveCamera(45, window.innerWidth / window.innerHeight, 0.01, 1000);
 const controls = new OrbitControls(camera, renderer.domElement);
-const clock = new THREE.Clock();
+const timer = new THREE.Timer();
 
 const state = {
   ready: null, summary: null, error: null, root: null, mixer: null, morphMesh: null, frames: null, vertexCount: 0,
@@ -167,7 +167,7 @@ function setRoot(object, animations) {
   frameObject(object);
   state.mixer = new THREE.AnimationMixer(object);
   for (const clip of animations) state.mixer.clipAction(clip).play();
-  clock.start();
+  timer.reset();
 }
 
 async function loadGlb(buffer, name) {
@@ -282,8 +282,9 @@ window.addEventListener('resize', () => {
   renderer.setSize(window.innerWidth, window.innerHeight);
 });
 
-renderer.setAnimationLoop(() => {
-  const dt = clock.getDelta();
+renderer.setAnimationLoop((time) => {
+  timer.update(time);
+  const dt = timer.getDelta();
   if (state.mixer && playBox.checked) state.mixer.update(dt);
   if (frameCell) frameCell.textContent = String(currentFrame());
   controls.update();
