@@ -262,16 +262,26 @@ function open(loading) {
   return state.ready;
 }
 
+// The current file, so that changing "max layer" decodes it again.
+let reload = null;
+
 document.getElementById('file').addEventListener('change', (event) => {
   const file = event.target.files[0];
-  if (file) open(file.arrayBuffer().then((buffer) => loadGlb(buffer, file.name)));
+  if (!file) return;
+  const bytes = file.arrayBuffer();
+  reload = () => open(bytes.then((buffer) => loadGlb(buffer, file.name)));
+  reload();
 });
+maxLayerInput.addEventListener('change', () => reload && reload());
 
 if (params.get('stream')) {
-  open(loadRaw(params.get('stream'), params.get('indices'), Number(params.get('vertices'))));
+  reload = () => open(loadRaw(params.get('stream'), params.get('indices'), Number(params.get('vertices'))));
+  reload();
 } else if (params.get('url')) {
   const url = params.get('url');
-  open(fetchBytes(url).then((buffer) => loadGlb(buffer, url)));
+  const bytes = fetchBytes(url);
+  reload = () => open(bytes.then((buffer) => loadGlb(buffer, url)));
+  reload();
 } else {
   state.ready = Promise.resolve(null);
 }
