@@ -43,8 +43,11 @@ size_t first_difference(const std::vector<uint8_t>& a, const std::vector<uint8_t
 }
 
 // Encodes `input` in every configuration with every build, then decodes every stream with every
-// build, and compares everything with the first build's results.
-void cross_check(const std::string& input, const std::vector<std::string>& configs, const std::string& work) {
+// build, and compares everything with the first build's results. Without `all_pairs` a build
+// decodes only its own and the O0 build's streams (enough while the streams are identical; for
+// the large real sequences, where -O0 decoding is slow).
+void cross_check(const std::string& input, const std::vector<std::string>& configs, const std::string& work,
+                 bool all_pairs = true) {
   const std::vector<Build> all = builds();
   ASSERT_GE(all.size(), 2u) << "the -O0 and -O3 builds of stream_tool are missing (built with the main build)";
   ASSERT_EQ(all[0].name, "O0");
@@ -67,8 +70,12 @@ void cross_check(const std::string& input, const std::vector<std::string>& confi
                                       << first_difference(other, reference) << ")";
     }
   }
+  auto decodes = [&](const Build& decoder, const Build& producer) {
+    return all_pairs || &producer == &all[0] || &producer == &decoder;
+  };
   for (const Build& decoder : all)
     for (const Build& producer : all) {
+      if (!decodes(decoder, producer)) continue;
       const std::string dir = work + "/decoded-" + decoder.name + "-from-" + producer.name;
       fresh_dir(dir);
       const RunResult r = run(decoder.tool + " decode " + input + " " + work + "/streams-" + producer.name + " " + dir + names);
@@ -79,6 +86,7 @@ void cross_check(const std::string& input, const std::vector<std::string>& confi
     ASSERT_FALSE(reference.empty()) << c;
     for (const Build& decoder : all)
       for (const Build& producer : all) {
+        if (!decodes(decoder, producer)) continue;
         const std::vector<uint8_t> other = read_bytes(work + "/decoded-" + decoder.name + "-from-" + producer.name + "/" + c + ".f32");
         EXPECT_TRUE(other == reference) << input << " " << c << ": " << decoder.name << " decoding " << producer.name
                                         << "'s stream differs from O0 decoding O0's (first difference at byte "
@@ -118,12 +126,16 @@ TEST(CrossBuild, ComponentsWithIsolatedVertexMatrix) {
 TEST(CrossBuild, RealSequences) {
   if (!exists(data_file("chicken.glb")) || !exists(data_file("cow.glb"))) GTEST_SKIP() << "no " << STRATA_DATA_DIR;
   const std::string work = fresh_dir(build_path("determinism-work/real"));
-  for (const char* name : {"chicken", "cow"}) {
+  struct Real {
+    const char* name;
+    std::vector<std::string> configs;
+  };
+  for (const Real& r : {Real{"chicken", {"lbpc-auto-k0-rdo-L0", "hier8-patch-k16-q-L0"}},
+                        Real{"cow", {"lopc-auto-k0-rdo-L0", "hier4-linear-k0-q-L1"}}}) {
     std::string error;
-    const std::string seq = dump_glb(name, work, &error);
+    const std::string seq = dump_glb(r.name, work, &error);
     ASSERT_TRUE(error.empty()) << error;
-    SCOPED_TRACE(name);
-    cross_check(seq, {"lbpc-auto-k0-rdo-L0", "hier8-patch-k16-q-L0", "lopc-linear-k0-q-L1"},
-                fresh_dir(build_path(std::string("determinism-work/real/") + name)));
+    SCOPED_TRACE(r.name);
+    cross_check(seq, r.configs, fresh_dir(build_path(std::string("determinism-work/real/") + r.name)), false);
   }
 }

@@ -33,7 +33,9 @@ void fuzz(const std::string& input, const std::string& config, int cases, const 
   const RunResult e = run(tool() + " encode " + input + " " + work + " " + config);
   ASSERT_EQ(e.status, 0) << e.output;
   const std::string stream = work + "/" + config + ".stream";
-  const RunResult r = run(tool() + " fuzz " + input + " " + config + " " + stream + " --cases " +
+  // No single allocation may exceed 256 MiB (these streams are a few hundred KB at most): a
+  // buffer sized from a corrupt count ends the run with a report naming the case.
+  const RunResult r = run("ASAN_OPTIONS=max_allocation_size_mb=256:detect_leaks=1 " + tool() + " fuzz " + input + " " + config + " " + stream + " --cases " +
                           env_or("STRATA_FUZZ_CASES", std::to_string(cases)) + " --seed " + env_or("STRATA_FUZZ_SEED", "1") +
                           " --timeout-ms 20000");
   std::printf("%s", r.output.c_str());
@@ -66,6 +68,6 @@ TEST(Fuzz, RealSequences) {
     const std::string seq = dump_glb(name, work, &error);
     ASSERT_TRUE(error.empty()) << error;
     // The first 30 frames: the real connectivity and motion, at a cost the loop can afford.
-    fuzz(seq + "@30", "lbpc-auto-k16-rdo-L0", 300, work);
+    fuzz(seq + "@30", "lbpc-auto-k0-rdo-L0", 300, fresh_dir(work + "/" + name));
   }
 }

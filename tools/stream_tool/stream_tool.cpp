@@ -311,7 +311,7 @@ struct Mutation {
   bool streaming = false;
   size_t drop_from_chunk = 0;  // streaming: chunk whose view is cut short (0: none)
   uint32_t layer_pick = 0;     // max_layer = 1 + layer_pick % L
-  bool grid_api = false;       // next_grid() instead of next()
+  int api = 0;                 // 0 next(), 1 next_grid(), 2 decode_sequence()
   std::string what;
 };
 
@@ -373,7 +373,7 @@ Mutation mutate(const std::vector<uint8_t>& original, size_t header_size, uint32
   Mutation m;
   m.bytes = original;
   m.layer_pick = uint32_t(rng.next());
-  m.grid_api = rng.below(4) == 0;
+  m.api = int(rng.below(4) % 3);
   m.streaming = rng.below(2) == 0;
   std::vector<uint8_t>& b = m.bytes;
   const size_t size = b.size();
@@ -456,8 +456,12 @@ Mutation mutate(const std::vector<uint8_t>& original, size_t header_size, uint32
           set_u32(b, 20, k);
           m.what += " keyframe=" + std::to_string(k);
         } else if (field == 3) {
+          // ... up to the most the plausibility bound lets these bytes claim.
+          uint64_t bytes = 0;
+          for (uint64_t c : chunk_sizes) bytes += c;
+          const uint32_t at_bound = uint32_t(std::min<uint64_t>(0xFFFFFFFFu, 4096 * (bytes + 16) / get_u32(b, 8)));
           const uint32_t choices[] = {1, 2, frames - 1, frames + 1, frames + 7, frames * 2, frames * 16};
-          const uint32_t f = std::max<uint32_t>(1, choices[rng.below(7)]);
+          const uint32_t f = std::max<uint32_t>(1, rng.below(2) ? at_bound : choices[rng.below(7)]);
           set_u32(b, 12, f);
           m.what += " frames=" + std::to_string(f);
         } else {
@@ -548,13 +552,24 @@ Outcome decode_untrusted(const Mutation& m, const Layers& layers, std::string& m
       for (const auto& c : whole.layer_chunks) chunks.push_back({c.data(), c.size()});
     }
     const uint32_t max_layer = 1 + m.layer_pick % header.layer_count;
-    SequenceDecoder decoder(header, chunks, layers, max_layer);
     const size_t frame_size = size_t(header.vertex_count) * 3;
-    std::vector<float> positions(m.grid_api ? 0 : frame_size);
-    std::vector<int32_t> grid(m.grid_api ? frame_size : 0);
+    if (m.api == 2) {
+      Stream copy;
+      copy.header = header;
+      for (const ChunkView& c : chunks) copy.layer_chunks.emplace_back(c.data, c.data + c.size);
+      const std::vector<float> all = decode_sequence(copy, layers, max_layer);
+      if (all.size() != frame_size * header.frame_count) {
+        message = "decode_sequence returned " + std::to_string(all.size()) + " floats";
+        return kUnclean;
+      }
+      return kDecoded;
+    }
+    SequenceDecoder decoder(header, chunks, layers, max_layer);
+    std::vector<float> positions(m.api == 1 ? 0 : frame_size);
+    std::vector<int32_t> grid(m.api == 1 ? frame_size : 0);
     uint32_t frame = 0, frames = 0;
     for (;;) {
-      const bool more = m.grid_api ? decoder.next_grid(grid.data(), &frame) : decoder.next(positions.data(), &frame);
+      const bool more = m.api == 1 ? decoder.next_grid(grid.data(), &frame) : decoder.next(positions.data(), &frame);
       if (!more) break;
       if (frame != frames) {
         message = "frames out of order: got " + std::to_string(frame) + ", expected " + std::to_string(frames);
@@ -579,6 +594,15 @@ Outcome decode_untrusted(const Mutation& m, const Layers& layers, std::string& m
 // The case being decoded, for the time-limit handler (which may only write and exit).
 char g_case[512];
 size_t g_case_size = 0;
+
+// Sanitizer builds: name the case before the sanitizer's report ends the process.
+extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribute__((weak));
+extern "C" void on_sanitizer_death() {
+  const char prefix[] = "stream_tool fuzz: sanitizer report in ";
+  ssize_t ignored = write(2, prefix, sizeof(prefix) - 1);
+  ignored = write(2, g_case, g_case_size);
+  (void)ignored;
+}
 
 extern "C" void on_time_limit(int) {
   const char prefix[] = "stream_tool fuzz: TIME LIMIT exceeded in ";
@@ -624,6 +648,7 @@ int cmd_fuzz(const std::string& input, const std::string& config, const std::str
   const StreamHeader h = parse_header(original.data(), original.size(), &header_size, &chunk_sizes);
   require(header_size < original.size(), "stream has no chunk bytes");
   signal(SIGALRM, on_time_limit);
+  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(on_sanitizer_death);
 
   uint64_t counts[3] = {0, 0, 0};
   std::map<std::string, uint64_t> messages;
@@ -631,7 +656,8 @@ int cmd_fuzz(const std::string& input, const std::string& config, const std::str
     const Mutation m = mutate(original, header_size, h.layer_count, chunk_sizes, seed, i);
     if (opt.count("--write")) write_file(opt.at("--write"), m.bytes.data(), m.bytes.size());
     const std::string label = stream_path + " case " + std::to_string(i) + " (seed " + std::to_string(seed) + "): " + m.what +
-                              (m.streaming ? ", streaming" : "") + (m.grid_api ? ", grid" : "") + "\n";
+                              (m.streaming ? ", streaming" : "") +
+                              (m.api == 1 ? ", next_grid" : m.api == 2 ? ", decode_sequence" : "") + "\n";
     g_case_size = std::min(label.size(), sizeof(g_case));
     std::memcpy(g_case, label.data(), g_case_size);
     std::string message;
