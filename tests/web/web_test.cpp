@@ -276,7 +276,7 @@ TEST(WebWasm, DecoderModuleRejectsBadArguments) {
 // Container cases for the browser test: INPUT encoded by `strata encode`, and as reference the
 // arrays `strata decode` writes for its first primitive (base POSITION = frame 0, then each
 // target's POSITION = frame k - frame 0), which the plugin must reproduce bit for bit. Returns
-// false (and why) when the CLI cannot encode yet.
+// false (and why) when the CLI cannot encode.
 bool write_glb_case(const std::string& dir, const std::string& input, const std::string& name, std::string* why,
                     std::string* manifest) {
   const std::string cli = std::string(STRATA_BINARY_DIR) + "/bin/strata";
@@ -317,13 +317,17 @@ TEST(WebBrowser, ViewerDecodesPlaysAndRenders) {
   const std::string dir = std::string(STRATA_BINARY_DIR) + "/web-test/browser";
   const std::string speeds = write_cases(dir, true);
   std::printf("%s", speeds.c_str());
-  // Container files, while `strata encode` can make them (the container is issue 5's).
+  // Container files made by `strata encode` (when the CLI is built).
   std::string glbs, why;
   const std::string chicken = std::string(STRATA_DATA_DIR) + "/chicken.glb";
   if (write_glb_case(dir, source("samples/cloth.glb"), "cloth", &why, &glbs) && std::filesystem::exists(chicken)) {
     write_glb_case(dir, chicken, "chicken", &why, &glbs);
   }
-  if (glbs.empty()) std::printf("no STRATA_morph_compression files tested: %s\n", why.c_str());
+  // The container has landed: when the CLI is built, failing to encode the sample is a failure.
+  if (glbs.empty()) {
+    if (std::filesystem::exists(std::string(STRATA_BINARY_DIR) + "/bin/strata")) ADD_FAILURE() << why;
+    std::printf("no STRATA_morph_compression files tested: %s\n", why.c_str());
+  }
   write_file(dir + "/glb.jsonl", glbs.data(), glbs.size());
   const RunResult r = run("node " + source("tests/web/browser_test.mjs") + " " + dir + " " + dir + "/screenshot.png");
   std::printf("%s", r.output.c_str());
