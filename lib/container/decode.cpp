@@ -157,9 +157,6 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
     t.erase("TANGENT");
   }
 
-  for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
-    if (it.key() != "POSITION") refresh_min_max(doc, it->get<int>());
-
   // NORMAL targets: the change of the regenerated normal from frame 0, added to the primitive's
   // own NORMAL (so frame 0 shows exactly the authored normals).
   if (options.normals && prim["attributes"].contains("NORMAL")) {
@@ -190,6 +187,17 @@ gltf::Document decode_document(const gltf::Document& document, const DecodeOptio
         if (prim.contains("extensions") && prim["extensions"].is_object() && prim["extensions"].contains(kExtensionName))
           decode_primitive(doc, m, p, options);
       }
+    }
+  // Draco-decoded attributes (of every primitive, static ones too) are quantized values now:
+  // their declared bounds must follow.
+  if (doc.json.contains("meshes") && doc.json["meshes"].is_array())
+    for (const json& mesh : doc.json["meshes"]) {
+      if (!mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+      for (const json& prim : mesh["primitives"])
+        if (prim.contains("attributes") && prim["attributes"].is_object())
+          for (const json& a : prim["attributes"])
+            if (a.is_number_integer() && a.get<int64_t>() >= 0 && a.get<size_t>() < doc.json["accessors"].size())
+              refresh_min_max(doc, a.get<int>());
     }
   detail::remove_declaration(doc.json, kExtensionName);
   return doc;

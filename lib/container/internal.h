@@ -66,7 +66,10 @@ void strip_data(json& accessor);
 // gives back the decoded frame exactly almost everywhere. Encoder (min/max) and decoder share it.
 float target_delta(float base, float frame);
 
-// Per-component min/max of float data as JSON arrays.
+// A binary32 as the shortest JSON number that reads back as exactly it.
+json short_float(float f);
+
+// Per-component min/max of float data as JSON arrays (shortest exact numbers).
 void float_min_max(const float* data, size_t count, int components, json* min, json* max);
 
 // The bytes of a bufferView of the document, checked against its buffer.

@@ -1,6 +1,8 @@
 // Small JSON and accessor helpers of the container.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 
@@ -82,6 +84,17 @@ void strip_data(json& accessor) {
   accessor.erase("sparse");
 }
 
+json short_float(float f) {
+  // The shortest decimal that reads back as exactly this binary32 (JSON size matters: a sequence
+  // has two VEC3 bounds per frame). As a double it prints with the same few digits.
+  char buf[32];
+  for (int digits = 1; digits <= 9; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, double(f));
+    if (std::strtof(buf, nullptr) == f) return json(std::strtod(buf, nullptr));
+  }
+  return json(double(f));
+}
+
 void float_min_max(const float* data, size_t count, int components, json* min, json* max) {
   std::vector<float> lo(data, data + components), hi(data, data + components);
   for (size_t i = 1; i < count; ++i)
@@ -90,8 +103,12 @@ void float_min_max(const float* data, size_t count, int components, json* min, j
       lo[size_t(j)] = std::min(lo[size_t(j)], v);
       hi[size_t(j)] = std::max(hi[size_t(j)], v);
     }
-  *min = lo;
-  *max = hi;
+  *min = json::array();
+  *max = json::array();
+  for (int j = 0; j < components; ++j) {
+    min->push_back(short_float(lo[size_t(j)]));
+    max->push_back(short_float(hi[size_t(j)]));
+  }
 }
 
 void set_float_data(gltf::Document& doc, int index, const float* data, size_t count, int components, bool min_max,
