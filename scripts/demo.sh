@@ -1,7 +1,6 @@
 #!/bin/sh
-# The README's first command: sets up, builds, and runs strata on a bundled sample, printing the
-# sizes and the error of a round trip. Until the codec is wired in here, the round trip goes
-# through the I/O layer only: glTF -> OBJ frames -> glTF, then `strata compare`.
+# The README's first command: sets up, builds, and runs strata on a bundled sample: encode it,
+# decode it, and print the sizes and the error.
 # Usage: ./scripts/demo.sh [SAMPLE.glb]   (default samples/closed-deform.glb)
 set -eu
 cd "$(dirname "$0")/.."
@@ -17,16 +16,17 @@ trap 'rm -rf "$WORK"' EXIT INT TERM
 
 echo
 echo "== $SAMPLE"
-"$STRATA" info "$SAMPLE" || true
+"$STRATA" info "$SAMPLE"
 echo
-echo "== export to OBJ frames, import back"
-"$STRATA" export "$SAMPLE" -o "$WORK/frames"
-"$STRATA" import "$WORK/frames" -o "$WORK/roundtrip.glb"
+echo "== encode (layered predictive coding in STRATA_morph_compression), then decode"
+"$STRATA" encode "$SAMPLE" -o "$WORK/compressed.glb" -q 12
+"$STRATA" decode "$WORK/compressed.glb" -o "$WORK/decoded.glb"
+"$STRATA" info "$WORK/compressed.glb"
 echo
 echo "== sizes"
 echo "original glTF:   $(wc -c < "$SAMPLE") bytes"
-echo "OBJ frames:      $(cat "$WORK"/frames/*.obj | wc -c) bytes"
-echo "round-trip glTF: $(wc -c < "$WORK/roundtrip.glb") bytes"
+echo "compressed glTF: $(wc -c < "$WORK/compressed.glb") bytes"
+echo "decoded glTF:    $(wc -c < "$WORK/decoded.glb") bytes"
 echo
-echo "== error of the round trip (KG in percent; 0 = identical)"
-"$STRATA" compare "$SAMPLE" "$WORK/roundtrip.glb"
+echo "== error of the decoded animation against the original (KG in percent)"
+"$STRATA" compare "$SAMPLE" "$WORK/decoded.glb"
