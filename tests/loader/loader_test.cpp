@@ -1,0 +1,222 @@
+// The public loader (strata.h / strata_c.h) on a compressed sample: the same frames as the
+// container decoder, layers 1..l, deltas, external buffers through the callback, errors as
+// values on bad input, two decoders in two threads.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include "container/container.h"
+#include "gltf/gltf.h"
+#include "strata/strata.h"
+#include "strata/strata_c.h"
+
+namespace strata {
+namespace {
+namespace fs = std::filesystem;
+
+std::vector<uint8_t> slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+class Loader : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::string(STRATA_BINARY_DIR) + "/test-scratch/loader/" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    gltf::Document doc = gltf::read_document(std::string(STRATA_SOURCE_DIR) + "/samples/uv-seam.glb");
+    container::ContainerOptions o;
+    o.layers.layer_count = 4;
+    o.codec.group_size = 4;
+    o.codec.keyframe_interval = 20;
+    gltf::write_document(container::encode_document(doc, o).document, dir_ + "/c.glb", container::write_options());
+    gltf::write_document(container::encode_document(doc, o).document, dir_ + "/c.gltf", container::write_options());
+    bytes_ = slurp(dir_ + "/c.glb");
+    compressed_ = gltf::read_document(dir_ + "/c.glb");
+    reference_ = gltf::extract_sequences(container::decode_document(compressed_))[0].sequence;
+    // What the stream decodes (the reference above is base + delta, exact except for rare roundings).
+    ASSERT_TRUE(File::open(bytes_.data(), bytes_.size(), BufferLoader(), &file_).ok);
+  }
+  std::string dir_;
+  std::vector<uint8_t> bytes_;
+  gltf::Document compressed_;
+  MeshSequence reference_;
+  File file_;
+};
+
+TEST_F(Loader, ListsThePrimitive) {
+  ASSERT_EQ(file_.primitive_count(), 1u);
+  const PrimitiveInfo& p = file_.primitive(0);
+  EXPECT_EQ(p.vertex_count, reference_.vertex_count);
+  EXPECT_EQ(p.frame_count, reference_.frame_count());
+  EXPECT_EQ(p.triangle_count, reference_.triangle_count());
+  EXPECT_EQ(p.layer_count, 4u);
+  EXPECT_EQ(p.layer_vertex_counts.size(), 4u);
+  EXPECT_EQ(p.times, reference_.times);
+  EXPECT_GT(p.step, 0);
+}
+
+TEST_F(Loader, SequentialFramesMatchTheContainerDecoder) {
+  StaticMesh m;
+  ASSERT_TRUE(file_.decode_static(0, 0, &m).ok);
+  EXPECT_EQ(m.indices, reference_.indices);
+  EXPECT_TRUE(m.original_vertex.empty());
+  FrameDecoder d;
+  ASSERT_TRUE(d.open(file_, 0).ok);
+  ASSERT_EQ(d.vertex_count(), reference_.vertex_count);
+  std::vector<float> frame(size_t(d.vertex_count()) * 3);
+  uint32_t expected = 0;
+  for (;;) {
+    uint32_t f = 0;
+    bool done = false;
+    ASSERT_TRUE(d.next(frame.data(), &f, &done).ok);
+    if (done) break;
+    ASSERT_EQ(f, expected++);
+    for (size_t i = 0; i < frame.size(); ++i) ASSERT_NEAR(frame[i], reference_.frame(f)[i], 1e-6f) << f << " " << i;
+  }
+  EXPECT_EQ(expected, reference_.frame_count());
+}
+
+TEST_F(Loader, RandomFrameAndDeltasAndRange) {
+  std::vector<float> a(size_t(reference_.vertex_count) * 3), b(a.size()), base(a.size());
+  ASSERT_TRUE(file_.decode_frame(0, 0, 0, false, base.data()).ok);
+  ASSERT_TRUE(file_.decode_frame(0, 37, 0, false, a.data()).ok);
+  ASSERT_TRUE(file_.decode_frame(0, 37, 0, true, b.data()).ok);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(a[i], reference_.frame(37)[i], 1e-6f);
+    // base + delta gives the frame back up to one rounding of the sum's magnitude.
+    float sum = base[i] + b[i];
+    float scale = std::max(std::fabs(base[i]), std::fabs(b[i]));
+    EXPECT_LE(std::fabs(sum - a[i]), scale * 1.2e-7f) << std::hexfloat << base[i] << " " << b[i] << " " << a[i];
+  }
+  FrameDecoder d;
+  ASSERT_TRUE(d.open(file_, 0, 0, false, 10, 13).ok);
+  std::vector<uint32_t> got;
+  for (;;) {
+    uint32_t f = 0;
+    bool done = false;
+    ASSERT_TRUE(d.next(a.data(), &f, &done).ok);
+    if (done) break;
+    got.push_back(f);
+  }
+  EXPECT_EQ(got, (std::vector<uint32_t>{10, 11, 12}));
+  EXPECT_FALSE(file_.decode_frame(0, 1000, 0, false, a.data()).ok);
+}
+
+TEST_F(Loader, CoarseLayers) {
+  const PrimitiveInfo& p = file_.primitive(0);
+  StaticMesh m;
+  ASSERT_TRUE(file_.decode_static(0, 2, &m).ok);
+  uint32_t expected = p.layer_vertex_counts[0] + p.layer_vertex_counts[1];
+  EXPECT_EQ(m.vertex_count, expected);
+  EXPECT_EQ(m.original_vertex.size(), expected);
+  EXPECT_FALSE(m.indices.empty());
+  for (uint32_t i : m.indices) EXPECT_LT(i, expected);
+  FrameDecoder d;
+  ASSERT_TRUE(d.open(file_, 0, 2).ok);
+  EXPECT_EQ(d.vertex_count(), expected);
+  std::vector<float> frame(size_t(expected) * 3), normals(frame.size());
+  bool done = false;
+  uint32_t f = 0;
+  ASSERT_TRUE(d.next(frame.data(), &f, &done).ok);
+  // Coarse vertices decode exactly as in the full decode.
+  for (uint32_t i = 0; i < expected; ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(frame[i * 3 + k], reference_.frame(0)[m.original_vertex[i] * 3 + k], 1e-6f);
+  ASSERT_TRUE(file_.compute_normals(0, 2, frame.data(), normals.data()).ok);
+  for (uint32_t i = 0; i < expected; ++i) {
+    float n = normals[i * 3] * normals[i * 3] + normals[i * 3 + 1] * normals[i * 3 + 1] + normals[i * 3 + 2] * normals[i * 3 + 2];
+    EXPECT_NEAR(n, 1.0f, 1e-4f);
+  }
+}
+
+TEST_F(Loader, ExternalBuffersThroughTheCallback) {
+  std::vector<uint8_t> text = slurp(dir_ + "/c.gltf");
+  File f;
+  Status s = File::open(text.data(), text.size(), BufferLoader(), &f);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("c.bin"), std::string::npos) << s.message;
+  std::map<std::string, std::vector<uint8_t>> buffers = {{"c.bin", slurp(dir_ + "/c.bin")}};
+  ASSERT_TRUE(File::open(text.data(), text.size(), buffers, &f).ok);
+  EXPECT_EQ(f.primitive(0).vertex_count, reference_.vertex_count);
+}
+
+TEST_F(Loader, BadInputIsAValueNotACrash) {
+  File f;
+  for (size_t cut : {size_t(0), size_t(11), bytes_.size() / 2, bytes_.size() - 4}) {
+    Status s = File::open(bytes_.data(), cut, BufferLoader(), &f);
+    EXPECT_FALSE(s.ok) << cut;
+    EXPECT_FALSE(s.message.empty());
+  }
+  std::vector<uint8_t> plain = slurp(std::string(STRATA_SOURCE_DIR) + "/samples/cloth.glb");
+  Status s = File::open(plain.data(), plain.size(), BufferLoader(), &f);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("STRATA_morph_compression"), std::string::npos);
+  FrameDecoder d;
+  EXPECT_FALSE(d.open(file_, 5).ok);
+  bool done;
+  EXPECT_FALSE(d.next(nullptr, nullptr, &done).ok);
+}
+
+TEST_F(Loader, TwoThreadsTwoDecoders) {
+  std::vector<float> out[2];
+  auto run = [this](std::vector<float>* all) {
+    FrameDecoder d;
+    if (!d.open(file_, 0).ok) return;
+    std::vector<float> frame(size_t(d.vertex_count()) * 3);
+    for (;;) {
+      uint32_t f;
+      bool done = false;
+      if (!d.next(frame.data(), &f, &done).ok || done) break;
+      all->insert(all->end(), frame.begin(), frame.end());
+    }
+  };
+  std::thread a(run, &out[0]), b(run, &out[1]);
+  a.join();
+  b.join();
+  EXPECT_EQ(out[0].size(), reference_.positions.size());
+  EXPECT_EQ(out[0], out[1]);
+}
+
+TEST_F(Loader, CApi) {
+  char error[256] = {0};
+  strata_file* f = strata_open(bytes_.data(), bytes_.size(), nullptr, nullptr, error, sizeof error);
+  ASSERT_NE(f, nullptr) << error;
+  ASSERT_EQ(strata_primitive_count(f), 1u);
+  strata_primitive_info info;
+  ASSERT_EQ(strata_get_primitive_info(f, 0, &info), 0);
+  EXPECT_EQ(info.vertex_count, reference_.vertex_count);
+  EXPECT_EQ(info.frame_count, reference_.frame_count());
+  size_t count = 0;
+  ASSERT_EQ(strata_decode_indices(f, 0, 0, nullptr, 0, &count, error, sizeof error), 0);
+  std::vector<uint32_t> idx(count);
+  ASSERT_EQ(strata_decode_indices(f, 0, 0, idx.data(), idx.size(), &count, error, sizeof error), 0);
+  EXPECT_EQ(idx, reference_.indices);
+  EXPECT_EQ(strata_decode_attribute(f, 0, 0, "NORMAL", nullptr, 0, &count, nullptr, nullptr, error, sizeof error), -1);
+  EXPECT_NE(std::string(error).find("NORMAL"), std::string::npos);
+  strata_decoder* d = strata_decoder_create(f, 0, 0, 0, 0, 0, error, sizeof error);
+  ASSERT_NE(d, nullptr) << error;
+  std::vector<float> frame(size_t(info.vertex_count) * 3);
+  uint32_t k = 0, n = 0;
+  while (strata_decoder_next(d, frame.data(), &k, error, sizeof error) == 1) {
+    EXPECT_EQ(k, n);
+    EXPECT_NEAR(frame[5], reference_.frame(k)[5], 1e-6f);
+    ++n;
+  }
+  EXPECT_EQ(n, info.frame_count);
+  strata_decoder_destroy(d);
+  EXPECT_EQ(strata_vertex_count(f, 0, 1), file_.primitive(0).layer_vertex_counts[0]);
+  EXPECT_EQ(strata_decode_frame(f, 0, 3, 0, 0, frame.data(), error, sizeof error), 0);
+  strata_close(f);
+  EXPECT_EQ(strata_open(bytes_.data(), 10, nullptr, nullptr, error, sizeof error), nullptr);
+  EXPECT_GT(std::string(error).size(), 0u);
+}
+
+}  // namespace
+}  // namespace strata
