@@ -1,0 +1,107 @@
+// strata encode / decode / info / compare on compressed files, run as a user runs them (skips
+// when the CLI is not built): summary line, --json, --max-layer, one clear error line on bad input.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kStrata = STRATA_BINARY_DIR "/bin/strata";
+const std::string kSample = STRATA_SOURCE_DIR "/samples/components.glb";
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+class ContainerCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kStrata)) GTEST_SKIP() << kStrata << " not built";
+    dir_ = std::string(STRATA_BINARY_DIR) + "/test-scratch/container-cli/" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  std::string path(const std::string& n) const { return dir_ + "/" + n; }
+  Result run(const std::string& args) const {
+    Result r;
+    int status = std::system((kStrata + " " + args + " >" + path("out.txt") + " 2>" + path("err.txt")).c_str());
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    auto slurp = [](const std::string& p) {
+      std::ifstream in(p);
+      std::stringstream s;
+      s << in.rdbuf();
+      return s.str();
+    };
+    r.out = slurp(path("out.txt"));
+    r.err = slurp(path("err.txt"));
+    return r;
+  }
+  std::string dir_;
+};
+
+TEST_F(ContainerCli, EncodeDecodeInfoCompare) {
+  Result e = run("encode " + kSample + " -o " + path("c.glb") + " -q 11");
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_NE(e.out.find("bpvf"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("KG"), std::string::npos) << e.out;
+  EXPECT_FALSE(fs::exists(path("c.glb.strata-tmp")));
+  Result d = run("decode " + path("c.glb") + " -o " + path("d.glb"));
+  ASSERT_EQ(d.code, 0) << d.err;
+  Result i = run("info " + path("c.glb"));
+  ASSERT_EQ(i.code, 0) << i.err;
+  EXPECT_NE(i.out.find("STRATA_morph_compression"), std::string::npos) << i.out;
+  EXPECT_NE(i.out.find("layers"), std::string::npos);
+  Result c = run("compare --json " + kSample + " " + path("c.glb"));
+  ASSERT_EQ(c.code, 0) << c.err;
+  nlohmann::json total;
+  std::istringstream lines(c.out);
+  for (std::string line; std::getline(lines, line);) total = nlohmann::json::parse(line);
+  EXPECT_GT(total["kg"].get<double>(), 0);
+  EXPECT_LT(total["kg"].get<double>(), 1);
+  Result c2 = run("compare --json " + kSample + " " + path("d.glb"));
+  ASSERT_EQ(c2.code, 0) << c2.err;
+}
+
+TEST_F(ContainerCli, JsonSummaryAndMaxLayer) {
+  Result e = run("encode " + kSample + " -o " + path("c.gltf") + " --layers 3 --order lbpc --keyframe 10 --json");
+  ASSERT_EQ(e.code, 0) << e.err;
+  nlohmann::json j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["primitives"][0]["layers"], 3);
+  EXPECT_LE(j["max_abs"].get<double>(), j["error_bound"].get<double>() * (1 + 1e-6));
+  EXPECT_TRUE(fs::exists(path("c.bin")));
+  Result d = run("decode " + path("c.gltf") + " -o " + path("lod.glb") + " --max-layer 2 --no-normals");
+  ASSERT_EQ(d.code, 0) << d.err;
+  Result i = run("info --json " + path("lod.glb"));
+  ASSERT_EQ(i.code, 0) << i.err;
+  std::istringstream lines(i.out);
+  std::string first, second;
+  std::getline(lines, first);
+  std::getline(lines, second);
+  nlohmann::json p = nlohmann::json::parse(second);
+  EXPECT_LT(p["vertices"].get<int>(), j["primitives"][0]["vertices"].get<int>());
+}
+
+TEST_F(ContainerCli, BadInputGetsOneErrorLine) {
+  std::ofstream(path("junk.glb")) << "not a gltf file";
+  for (const std::string& args :
+       {"encode " + path("junk.glb") + " -o " + path("o.glb"), "encode " + path("missing.glb") + " -o " + path("o.glb"),
+        "decode " + kSample + " -o " + path("o.glb"), "decode " + path("junk.glb") + " -o " + path("o.glb"),
+        "encode " + kSample + " -o " + path("o.glb") + " --error 0.1 --step 0.01"}) {
+    Result r = run(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_FALSE(r.err.empty()) << args;
+    EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 3) << r.err;  // CLI11 usage errors add a hint line
+    EXPECT_FALSE(fs::exists(path("o.glb"))) << args;
+  }
+}
+
+}  // namespace
