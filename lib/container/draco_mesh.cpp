@@ -59,7 +59,7 @@ DracoMesh draco_encode(uint32_t vertex_count, const std::vector<uint32_t>& indic
   // Draco 1.5.5's sequential decoder refuses more than 3 points per face (draco #1013).
   require(uint64_t(vertex_count) <= 3 * uint64_t(faces),
           std::to_string(vertex_count) + " vertices but only " + std::to_string(faces) +
-              " triangles: Draco 1.5.5 cannot decode a mesh with more than 3 vertices per triangle");
+              " triangles (unreferenced vertices?): Draco 1.5.5 cannot decode a mesh with more than 3 vertices per triangle");
   draco::Mesh mesh;
   mesh.set_num_points(vertex_count);
   mesh.SetNumFaces(faces);

@@ -186,6 +186,26 @@ TEST(Container, NormalTargetsFollowTheDecodedPositions) {
   for (const json& t : plain.json["meshes"][0]["primitives"][0]["targets"]) EXPECT_FALSE(t.contains("NORMAL"));
 }
 
+TEST(Container, TooManyUnreferencedVerticesIsRefusedClearly) {
+  // One triangle over 20 vertices: Draco 1.5.5 cannot decode more than 3 points per face.
+  MeshSequence s;
+  s.vertex_count = 20;
+  s.indices = {0, 1, 2};
+  for (int f = 0; f < 3; ++f) {
+    for (int v = 0; v < 20; ++v) s.positions.insert(s.positions.end(), {float(v), float(v % 3) + 0.1f * float(f), 0.0f});
+    s.times.push_back(float(f) / 30.0f);
+  }
+  gltf::Document doc = gltf::make_sequence_document(s);
+  doc.name = "seq.glb";
+  try {
+    container::encode_document(doc, {});
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("3 vertices per triangle"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unreferenced"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Container, VertexNormalsShareSeams) {
   // Two triangles of a flat square, the shared edge's vertices duplicated (a seam).
   float p[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, /* split copies: */ 0, 0, 0, 1, 1, 0, 0, 1, 0};
@@ -235,6 +255,11 @@ void khronos_sample(const std::string& name, size_t min_primitives) {
   EXPECT_GE(r.encoded.primitives.size(), min_primitives);
   expect_valid(file, r);
   expect_within_bounds(file, r, 0);
+  // Regenerated NORMAL targets wherever the primitive has normals.
+  for (const auto& p : r.encoded.primitives) {
+    const json& prim = r.decoded.json["meshes"][size_t(p.mesh)]["primitives"][size_t(p.primitive)];
+    for (const json& t : prim["targets"]) EXPECT_EQ(t.contains("NORMAL"), prim["attributes"].contains("NORMAL"));
+  }
   gltf::Document original = gltf::read_document(file);
   expect_same_apart_from_geometry(original.json, r.decoded.json);
   expect_same_apart_from_geometry(original.json, r.compressed.json);
