@@ -76,7 +76,8 @@ class File {
   File& operator=(File&&) noexcept;
 
   // Opens a .glb or .gltf held in memory (the bytes are copied). External buffers of a .gltf come
-  // from `loader` (may be empty for GLB and self-contained files).
+  // from `loader` (may be empty for self-contained files; a GLB's extra external buffers are not
+  // supported).
   static Status open(const uint8_t* data, size_t size, const BufferLoader& loader, File* out);
   // Same, external buffers from a map uri -> bytes.
   static Status open(const uint8_t* data, size_t size, const std::map<std::string, std::vector<uint8_t>>& buffers,
@@ -89,8 +90,8 @@ class File {
   Status decode_static(size_t index, uint32_t max_layer, StaticMesh* out) const;
 
   // Frame `frame` of layers 1..max_layer into `out` (3 floats per vertex of those layers), as
-  // positions or as deltas to frame 0. Decodes from the start of the frame's key-frame segment,
-  // so prefer FrameDecoder for playback.
+  // positions or as deltas to frame 0. Decodes from the start of the stream (O(frame) time), so
+  // prefer FrameDecoder for playback.
   Status decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool deltas, float* out) const;
 
   // Area-weighted vertex normals of one frame's positions (layers 1..max_layer), seams summed
