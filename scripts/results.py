@@ -181,6 +181,7 @@ def main():
                   f"see the speed table below.", ""]
     # Speed table
     lines += ["## Speed (one thread, best of 3 runs)", "",
+              f"Load average when the speed runs started: {os.getloadavg()[0]:.1f} (on a shared machine, times are", "upper bounds of the true cost).", "",
               "| sequence | mode | bpvf | KG | encode (M vertex-frames/s) | decode (M vertex-frames/s) | streamed decode memory |", "|---|---|---|---|---|---|---|"]
     for name, q, flags in [("chicken", 12, ["--order", "hier", "--predictor", "auto"]),
                            ("chicken", 12, ["--order", "hier", "--predictor", "linear"]),
