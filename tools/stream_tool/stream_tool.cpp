@@ -94,6 +94,8 @@ MeshSequence read_seq(const std::string& path) {
   s.name = path;
   s.vertex_count = get_u32(b, 4);
   const uint64_t index_count = get_u32(b, 8), frames = get_u32(b, 12);
+  // Both factors < 2^32: compare before multiplying by 3 * 4 so that nothing can wrap.
+  require(frames * s.vertex_count <= b.size() / 12, path + ": size does not match its header");
   const uint64_t floats = frames * s.vertex_count * 3;
   require(16 + 4 * (index_count + floats) == b.size(), path + ": size does not match its header");
   s.indices.resize(size_t(index_count));
