@@ -1,6 +1,7 @@
 // The encoder: quantizes all frames to the grid, then runs the shared traversal with an Io that
 // writes residuals (after an optional rate-distortion decision), one range coder per
 // (segment, layer).
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <string>
@@ -31,11 +32,15 @@ struct EncoderIo {
   // Rate-distortion optimised quantization (lambda > 0): the frame's original coordinates in
   // grid units, and the Lagrange multiplier in squared grid steps per bit.
   const double* target = nullptr;
+  // Vertices that share their whole trajectory with another vertex (split vertices of a UV or
+  // normal seam): RDO could move the two copies differently and open a crack, so they are always
+  // rounded to the nearest grid point, which keeps them identical.
+  const uint8_t* exact = nullptr;
   double lambda = 0;
 
   int32_t code(uint32_t layer, int ctx, size_t index, int32_t prediction, int32_t& value) {
     LayerEncoder& e = layers[layer];
-    if (lambda > 0 && value != prediction) {
+    if (lambda > 0 && value != prediction && !exact[index / 3]) {
       // value is the nearest grid point. The next one toward the prediction may be taken when it
       // is still within one grid step (d/2) of the original and the bits it saves are worth more
       // than the squared error it adds. The decoder never knows: it reads a residual.
@@ -62,6 +67,36 @@ struct EncoderIo {
   }
 };
 
+// Marks every vertex whose position equals another vertex's in every frame.
+std::vector<uint8_t> coincident_vertices(const MeshSequence& s) {
+  const uint32_t n = s.vertex_count;
+  std::vector<uint32_t> order(n);
+  for (uint32_t v = 0; v < n; ++v) order[v] = v;
+  const float* p0 = s.frame(0);
+  auto key_less = [&](uint32_t a, uint32_t b) {
+    for (int k = 0; k < 3; ++k)
+      if (p0[a * 3 + k] != p0[b * 3 + k]) return p0[a * 3 + k] < p0[b * 3 + k];
+    return a < b;  // a total order: the result does not depend on the sort algorithm
+  };
+  std::sort(order.begin(), order.end(), key_less);
+  std::vector<uint8_t> exact(n, 0);
+  const size_t frames = s.frame_count();
+  auto same_trajectory = [&](uint32_t a, uint32_t b) {
+    for (size_t f = 0; f < frames; ++f) {
+      const float* p = s.frame(f);
+      for (int k = 0; k < 3; ++k)
+        if (p[a * 3 + k] != p[b * 3 + k]) return false;
+    }
+    return true;
+  };
+  for (uint32_t i = 0; i + 1 < n; ++i) {
+    const uint32_t a = order[i], b = order[i + 1];
+    if (p0[a * 3] == p0[b * 3] && p0[a * 3 + 1] == p0[b * 3 + 1] && p0[a * 3 + 2] == p0[b * 3 + 2] && same_trajectory(a, b))
+      exact[a] = exact[b] = 1;
+  }
+  return exact;
+}
+
 // Encodes one segment; returns its stream per layer. grid holds the rounded originals on entry
 // and the reconstruction of the segment's frames on return (they differ only with RDO).
 std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& order, size_t begin, size_t end,
@@ -85,6 +120,7 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
     return FrameData{grid.data() + size_t(frame) * frame_size, memo ? &local[uint32_t(frame)] : nullptr};
   };
   std::vector<double> target(lambda > 0 ? frame_size : 0);
+  const std::vector<uint8_t> exact = lambda > 0 ? coincident_vertices(sequence) : std::vector<uint8_t>();
   for (size_t i = begin; i < end; ++i) {
     const CodedFrame& cf = order[i];
     if (memo) local[cf.frame].reset(h.vertex_count);
@@ -93,6 +129,7 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
       const float* x = sequence.frame(cf.frame);
       for (size_t k = 0; k < frame_size; ++k) target[k] = double(x[k]) / h.step;
       io.target = target.data();
+      io.exact = exact.data();
       // Frames no other frame predicts from (the finest B level) can afford coarser
       // decisions: their errors do not propagate.
       io.lambda = last_use[cf.frame] == i ? lambda * kLeafLambdaFactor : lambda;

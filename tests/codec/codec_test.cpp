@@ -27,7 +27,10 @@ void expect_within_half_step(const MeshSequence& s, const std::vector<float>& de
   ASSERT_EQ(decoded.size(), s.positions.size());
   double worst = 0;
   for (size_t i = 0; i < decoded.size(); ++i) {
-    const double bound = step * 0.5 * (1 + 1e-9) + std::fabs(double(s.positions[i])) * 1.2e-7;
+    // Float rounding of the output is relative to the larger of the two (an original 0 may decode
+    // to float(step)).
+    const double scale = std::fmax(std::fabs(double(s.positions[i])), std::fabs(double(decoded[i])));
+    const double bound = step * 0.5 * (1 + 1e-9) + scale * 1.2e-7;
     const double e = std::fabs(double(decoded[i]) - double(s.positions[i]));
     worst = std::fmax(worst, e / bound);
     ASSERT_LE(e, bound) << "coordinate " << i;
@@ -261,4 +264,24 @@ TEST(Codec, TinyAndDegenerateMeshes) {
       expect_within_half_step(s, decode_sequence(parsed, layers, parsed.header.layer_count), step_for_bits(s, 12));
     }
   }
+}
+
+TEST(Codec, SeamCopiesStayCoincidentUnderRdo) {
+  // Split vertices of a UV seam share their trajectory; RDO must not move the copies apart.
+  MeshSequence s = synth::uv_seam_cylinder(24, 10, 12);
+  Layers layers = layers_of(s, 0);
+  EncodeOptions o;
+  o.bits = 8;
+  o.group_size = 4;
+  o.rdo_lambda = 1.0;
+  Stream stream = encode_sequence(s, layers, o);
+  std::vector<float> decoded = decode_sequence(stream, layers, stream.header.layer_count);
+  const uint32_t columns = 25;
+  for (uint32_t f = 0; f < 12; ++f)
+    for (uint32_t row = 0; row < 10; ++row)
+      for (int a = 0; a < 3; ++a) {
+        const size_t first = (size_t(f) * s.vertex_count + row * columns) * 3 + a;
+        const size_t copy = (size_t(f) * s.vertex_count + row * columns + 24) * 3 + a;
+        ASSERT_EQ(decoded[first], decoded[copy]) << "frame " << f << " row " << row;
+      }
 }
