@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -36,7 +37,10 @@ std::string scratch(const std::string& name) {
 int validate(const std::string& file, std::string* log, bool allow_ours) {
   std::string script = std::string(STRATA_SOURCE_DIR) + "/scripts/validate-gltf.mjs";
   if (!fs::exists(std::string(STRATA_SOURCE_DIR) + "/node_modules/gltf-validator")) return -1;
-  std::string out = file + ".validator.txt";
+  // The log goes to the build tree, never beside the file (which may be in the source tree).
+  const std::string log_dir = std::string(STRATA_BINARY_DIR) + "/validator-logs";
+  std::filesystem::create_directories(log_dir);
+  std::string out = log_dir + "/" + std::to_string(std::hash<std::string>{}(file)) + ".txt";
   std::string cmd = "node '" + script + "' " + (allow_ours ? "--allow UNSUPPORTED_EXTENSION " : "") + "'" + file +
                     "' > '" + out + "' 2>&1";
   int rc = std::system(cmd.c_str());

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "common/mesh_sequence.h"
@@ -34,7 +35,10 @@ inline std::string scratch_dir(const std::string& name) {
 inline int run_validator(const std::string& file, std::string* output) {
   std::string script = std::string(STRATA_SOURCE_DIR) + "/scripts/validate-gltf.mjs";
   if (!std::filesystem::exists(std::string(STRATA_SOURCE_DIR) + "/node_modules/gltf-validator")) return -1;
-  std::string log = file + ".validator.txt";
+  // The log goes to the build tree, never beside the file (which may be in the source tree).
+  const std::string log_dir = std::string(STRATA_BINARY_DIR) + "/validator-logs";
+  std::filesystem::create_directories(log_dir);
+  std::string log = log_dir + "/" + std::to_string(std::hash<std::string>{}(file)) + ".txt";
   std::string command = "node '" + script + "' '" + file + "' > '" + log + "' 2>&1";
   int rc = std::system(command.c_str());
   if (output) {
