@@ -101,7 +101,8 @@ std::vector<uint8_t> coincident_vertices(const MeshSequence& s) {
 // and the reconstruction of the segment's frames on return (they differ only with RDO).
 std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& order, size_t begin, size_t end,
                                                  std::vector<int32_t>& grid, const Layers& layers,
-                                                 const StreamHeader& h, const MeshSequence& sequence, double lambda) {
+                                                 const StreamHeader& h, const MeshSequence& sequence, double lambda,
+                                                 const std::vector<uint8_t>& exact) {
   const size_t frame_size = size_t(h.vertex_count) * 3;
   std::vector<LayerEncoder> enc(h.layer_count);
   EncoderIo io{enc};
@@ -120,7 +121,6 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
     return FrameData{grid.data() + size_t(frame) * frame_size, memo ? &local[uint32_t(frame)] : nullptr};
   };
   std::vector<double> target(lambda > 0 ? frame_size : 0);
-  const std::vector<uint8_t> exact = lambda > 0 ? coincident_vertices(sequence) : std::vector<uint8_t>();
   for (size_t i = begin; i < end; ++i) {
     const CodedFrame& cf = order[i];
     if (memo) local[cf.frame].reset(h.vertex_count);
@@ -185,6 +185,8 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
   for (uint32_t f = 0; f < h.frame_count; ++f)
     quantize_frame(sequence.frame(f), h.vertex_count, h.step, grid.data() + f * frame_size);
 
+  // Computed once for all segments: which vertices RDO must leave alone (seam copies).
+  const std::vector<uint8_t> exact = o.rdo_lambda > 0 ? coincident_vertices(sequence) : std::vector<uint8_t>();
   const std::vector<CodedFrame> order = coding_order(h.frame_count, h.group_size, h.keyframe_interval);
   const uint32_t segments = segment_count(h.frame_count, h.keyframe_interval);
   std::vector<size_t> seg_begin(segments + 1, order.size());
@@ -196,7 +198,7 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
   const uint32_t threads = uint32_t(o.threads < 1 ? 1 : o.threads);
   if (threads == 1 || segments == 1) {
     for (uint32_t seg = 0; seg < segments; ++seg)
-      per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda);
+      per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda, exact);
   } else {
     std::vector<std::thread> pool;
     std::vector<std::string> errors(threads);
@@ -204,7 +206,7 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
       pool.emplace_back([&, t] {
         try {
           for (uint32_t seg = t; seg < segments; seg += threads)
-            per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda);
+            per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda, exact);
         } catch (const std::exception& e) {
           errors[t] = e.what();
         }

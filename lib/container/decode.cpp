@@ -10,6 +10,7 @@
 #include "common/error.h"
 #include "container/container.h"
 #include "container/internal.h"
+#include "gltf/json_util.h"
 #include "gltf/accessor.h"
 
 namespace strata::container {
@@ -199,7 +200,7 @@ gltf::Document decode_document(const gltf::Document& document, const DecodeOptio
             if (a.is_number_integer() && a.get<int64_t>() >= 0 && a.get<size_t>() < doc.json["accessors"].size())
               refresh_min_max(doc, a.get<int>());
     }
-  detail::remove_declaration(doc.json, kExtensionName);
+  gltf::detail::remove_extension_declaration(doc.json, kExtensionName);
   return doc;
 }
 

@@ -5,7 +5,6 @@
 // Sequential encoding with compressed connectivity keeps the point order and the faces, so the
 // stream's vertex numbering is the glTF vertex numbering; the spec explains the measurement
 // behind that choice over edgebreaker.
-#include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
 
@@ -14,6 +13,7 @@
 
 #include "common/error.h"
 #include "container/internal.h"
+#include "gltf/draco_decode.h"
 
 namespace strata::container::detail {
 
@@ -99,16 +99,7 @@ DracoMesh draco_encode(uint32_t vertex_count, const std::vector<uint32_t>& indic
 
 std::vector<uint32_t> draco_decode_indices(const uint8_t* data, size_t size, uint32_t expected_points,
                                            size_t expected_faces, const std::string& where) {
-  // Padded as the gltf reader pads (Draco 1.5.5 wants 3 bytes per face after the connectivity).
-  std::vector<char> padded(reinterpret_cast<const char*>(data), reinterpret_cast<const char*>(data) + size);
-  padded.resize(size + 3 * size_t(expected_faces) + 64, 0);
-  draco::DecoderBuffer input;
-  input.Init(padded.data(), padded.size());
-  draco::Decoder decoder;
-  auto decoded = decoder.DecodeMeshFromBuffer(&input);
-  require(decoded.ok(), where + ": Draco decoding failed: " + decoded.status().error_msg_string());
-  std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
-  require(mesh != nullptr, where + ": Draco decoding returned no mesh");
+  std::unique_ptr<draco::Mesh> mesh = gltf::decode_draco_mesh(data, size, 3 * uint64_t(expected_faces), where);
   require(mesh->num_points() == expected_points, where + ": Draco decoded " + std::to_string(mesh->num_points()) +
                                                      " points, expected " + std::to_string(expected_points));
   std::vector<uint32_t> indices(size_t(mesh->num_faces()) * 3);

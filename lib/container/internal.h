@@ -89,6 +89,5 @@ ParsedExtension parse_extension(const gltf::Document& doc, const json& extension
 
 // Adds name to extensionsUsed and extensionsRequired once.
 void declare_required(json& root, const char* name);
-void remove_declaration(json& root, const char* name);
 
 }  // namespace strata::container::detail

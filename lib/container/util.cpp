@@ -185,18 +185,4 @@ void declare_required(json& root, const char* name) {
   }
 }
 
-void remove_declaration(json& root, const char* name) {
-  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
-    auto it = root.find(key);
-    if (it == root.end() || !it->is_array()) continue;
-    json kept = json::array();
-    for (const json& e : *it)
-      if (!(e.is_string() && e.get<std::string>() == name)) kept.push_back(e);
-    if (kept.empty())
-      root.erase(key);
-    else
-      *it = kept;
-  }
-}
-
 }  // namespace strata::container::detail

@@ -12,8 +12,27 @@
 
 #include "common/error.h"
 #include "gltf/accessor.h"
+#include "gltf/draco_decode.h"
 #include "gltf/internal.h"
 #include "gltf/json_util.h"
+
+namespace strata::gltf {
+
+std::unique_ptr<draco::Mesh> decode_draco_mesh(const uint8_t* data, size_t size, uint64_t index_count,
+                                               const std::string& where) {
+  std::vector<char> padded(reinterpret_cast<const char*>(data), reinterpret_cast<const char*>(data) + size);
+  if (index_count <= 64 * uint64_t(size)) padded.resize(size + size_t(index_count) + 64, 0);
+  draco::DecoderBuffer input;
+  input.Init(padded.data(), padded.size());
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&input);
+  require(decoded.ok(), where + ": Draco decoding failed: " + decoded.status().error_msg_string());
+  std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
+  require(mesh != nullptr, where + ": Draco decoding returned no mesh");
+  return mesh;
+}
+
+}  // namespace strata::gltf
 
 namespace strata::gltf::detail {
 
@@ -54,25 +73,16 @@ void decode_primitive(Document& doc, json& primitive, const std::string& where) 
   size_t offset = size_t(get_uint(view, "byteOffset", 0, where));
   size_t length = size_t(view["byteLength"].get<uint64_t>());
 
-  // Draco 1.5.5 refuses sequential compressed connectivity unless 3 bytes per face follow it
-  // (draco #1013, fixed in 1.5.7); a valid stream never reads past its end, so decode a copy
-  // padded with zeros (bounded: no Draco mesh codes more than 64 indices per byte).
-  std::vector<char> padded(buffer.data() + offset, buffer.data() + offset + length);
+  uint64_t index_count = 0;
   if (const json* ind = member(primitive, "indices")) {
     size_t accessor_count = array_size(doc.json, "accessors", doc.name);
     if (detail::is_index(*ind) && ind->get<uint64_t>() < accessor_count) {
       const json* count = member(doc.json["accessors"][ind->get<size_t>()], "count");
-      if (count && detail::is_index(*count) && count->get<uint64_t>() <= 64 * uint64_t(length))
-        padded.resize(length + count->get<size_t>() + 64, 0);
+      if (count && detail::is_index(*count)) index_count = count->get<uint64_t>();
     }
   }
-  draco::DecoderBuffer input;
-  input.Init(padded.data(), padded.size());
-  draco::Decoder decoder;
-  auto decoded = decoder.DecodeMeshFromBuffer(&input);
-  require(decoded.ok(), where + ": Draco decoding failed: " + decoded.status().error_msg_string());
-  std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
-  require(mesh != nullptr, where + ": Draco decoding returned no mesh");
+  std::unique_ptr<draco::Mesh> mesh =
+      decode_draco_mesh(reinterpret_cast<const uint8_t*>(buffer.data()) + offset, length, index_count, where);
   uint32_t points = mesh->num_points();
 
   const json* attributes = member(ext, "attributes");
