@@ -162,10 +162,15 @@ export class StrataPlugin {
     if (headerBytes.length < 8) fail(`${where}: the header bufferView is too short`);
     const layerCount = headerBytes[5];
     if (ext.layers.length !== layerCount) fail(`${where}: ${ext.layers.length} layer bufferViews, the header says ${layerCount}`);
-    // Header layout (spec/bitstream.md 3): 32 bytes, L layer vertex counts, L chunk sizes (u32).
-    const headerSize = 32 + 8 * layerCount;
-    if (headerBytes.length !== headerSize) fail(`${where}: the header bufferView has ${headerBytes.length} bytes, the header ${headerSize}`);
+    // Header layout (spec/bitstream.md 3): 32 bytes, L layer vertex counts, L chunk sizes (u32),
+    // the error bound (f64), N level steps (u8 N, then N bytes), C copies (u32 C, then 8C bytes).
     const dv = new DataView(headerBytes.buffer, headerBytes.byteOffset, headerBytes.byteLength);
+    const levelsAt = 40 + 8 * layerCount;
+    if (headerBytes.length < levelsAt + 1) fail(`${where}: the header bufferView is too short`);
+    const copiesAt = levelsAt + 1 + headerBytes[levelsAt];
+    if (headerBytes.length < copiesAt + 4) fail(`${where}: the header bufferView is too short`);
+    const headerSize = copiesAt + 4 + 8 * dv.getUint32(copiesAt, true);
+    if (headerBytes.length !== headerSize) fail(`${where}: the header bufferView has ${headerBytes.length} bytes, the header ${headerSize}`);
     for (let l = 0; l < layerCount; ++l) {
       const length = views[ext.layers[l]].byteLength;
       const chunk = dv.getUint32(32 + 4 * layerCount + 4 * l, true);

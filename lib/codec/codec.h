@@ -16,11 +16,12 @@ struct EncodeOptions {
   // Error unit d: every decoded coordinate is within d/2 of the original.
   double step = 0;   // d as an absolute length; 0: use `bits`
   int bits = 12;     // d = frame-0 bounding-box diagonal / 2^bits
-  // Rate-distortion optimised quantization: 0 rounds every coordinate to a grid of step d; > 0
-  // uses a grid of step d/2 and moves a coordinate one grid step toward its prediction when that
-  // saves enough bits (lambda: squared grid steps per bit). Same bound, smaller stream at the
-  // same KG error. The decoder does not know or care.
-  double rdo_lambda = 0.1;
+  // Rate-distortion optimised quantization: 0 rounds every coordinate to the nearest point of a
+  // step-d lattice around its prediction; > 0 uses a step of d/2 (coarser in the deepest B levels)
+  // and takes the lattice point one step nearer the prediction when that saves enough bits while
+  // staying within d/2 (lambda: squared error, in units of (d/2)^2, per bit). Same bound, smaller
+  // stream at the same KG error. The decoder does not know or care.
+  double rdo_lambda = 0.075;
   uint32_t group_size = 1;         // 1: LOPC, 2: LBPC, 2^k: hierarchical B-frames
   uint32_t keyframe_interval = 0;  // 0: none; else an intra frame and fresh models every N frames
   PredictorMode predictor = PredictorMode::adaptive;

@@ -22,11 +22,12 @@ struct LayerDecoder {
 
 struct DecoderIo {
   std::vector<LayerDecoder>& layers;
+  int32_t step;  // residual step of the frame's temporal level, grid units
 
   int32_t code(uint32_t layer, int ctx, size_t, int32_t prediction, int32_t& value) {
     LayerDecoder& d = layers[layer];
     const int32_t r = d.residuals.decode(d.rc, ctx);
-    int64_t v = int64_t(prediction) + r;
+    int64_t v = int64_t(prediction) + int64_t(step) * r;
     if (v > kGridLimit || v < -int64_t(kGridLimit)) {  // only a corrupt stream gets here
       d.rc.mark_corrupt();
       v = 0;
@@ -95,7 +96,7 @@ struct SequenceDecoder::State {
       return FrameData{slots[s].data(), memo ? &slot_local[s] : nullptr};
     };
     FrameRefs f{slots[size_t(slot)].data(), memo ? &slot_local[size_t(slot)] : nullptr, data(cf.past), data(cf.future)};
-    DecoderIo io{decoders};
+    DecoderIo io{decoders, header.level_step(cf.level)};
     code_frame(*layers, header.predictor, cf, f, max_layer, magnitude.data(), io);
     for (uint32_t l = 0; l < max_layer; ++l)
       if (decoders[l].rc.overrun())
@@ -103,6 +104,14 @@ struct SequenceDecoder::State {
                     std::to_string(cf.frame) + ")");
     ++next_coded;
     peak_bytes = std::max(peak_bytes, working_bytes());
+  }
+
+  // The copy table: a seam copy shows its source's position (both decoded when the copy is).
+  template <class T>
+  void apply_copies(T* out) const {
+    for (const VertexCopy& c : header.copies)
+      if (layers->layer_of_vertex[c.vertex] <= max_layer)
+        for (size_t a = 0; a < 3; ++a) out[size_t(c.vertex) * 3 + a] = out[size_t(c.source) * 3 + a];
   }
 
   size_t working_bytes() const {
@@ -193,6 +202,7 @@ bool SequenceDecoder::next_grid(int32_t* grid, uint32_t* frame_index) {
   const std::vector<int32_t>* slot = advance(frame_index);
   if (!slot) return false;
   std::copy(slot->begin(), slot->end(), grid);
+  state_->apply_copies(grid);
   return true;
 }
 
@@ -200,6 +210,7 @@ bool SequenceDecoder::next(float* positions, uint32_t* frame_index) {
   const std::vector<int32_t>* slot = advance(frame_index);
   if (!slot) return false;
   dequantize_frame(slot->data(), state_->header.vertex_count, state_->header.step, positions);
+  state_->apply_copies(positions);
   return true;
 }
 

@@ -29,32 +29,39 @@ struct LayerEncoder {
 
 struct EncoderIo {
   std::vector<LayerEncoder>& layers;
-  // Rate-distortion optimised quantization (lambda > 0): the frame's original coordinates in
-  // grid units, and the Lagrange multiplier in squared grid steps per bit.
+  // The frame's original coordinates in grid units, the residual step of its temporal level (grid
+  // units), the error bound (grid units) and the RDO Lagrange multiplier (squared grid units per
+  // bit; 0: always the nearest lattice point).
   const double* target = nullptr;
-  // Vertices that share their whole trajectory with another vertex (split vertices of a UV or
-  // normal seam): RDO could move the two copies differently and open a crack, so they are always
-  // rounded to the nearest grid point, which keeps them identical.
-  const uint8_t* exact = nullptr;
+  int32_t step = 1;
+  double bound = 0.5;
   double lambda = 0;
 
   int32_t code(uint32_t layer, int ctx, size_t index, int32_t prediction, int32_t& value) {
     LayerEncoder& e = layers[layer];
-    if (lambda > 0 && value != prediction && !exact[index / 3]) {
-      // value is the nearest grid point. The next one toward the prediction may be taken when it
-      // is still within one grid step (d/2) of the original and the bits it saves are worth more
-      // than the squared error it adds. The decoder never knows: it reads a residual.
-      const double t = target[index];
-      const int32_t nearer = value > prediction ? value - 1 : value + 1;
-      const double d0 = (t - value) * (t - value), d1 = (t - nearer) * (t - nearer);
-      const double r0 = e.residuals.cost_bits_q8(value - prediction, ctx), r1 = e.residuals.cost_bits_q8(nearer - prediction, ctx);
-      if (std::fabs(t - nearer) <= 1.0 && d1 + lambda * r1 * (1.0 / 256) < d0 + lambda * r0 * (1.0 / 256)) value = nearer;
+    // The reconstruction is prediction + step * r: r is the nearest lattice point to the original
+    // (within step/2 <= bound). With RDO the point one step nearer the prediction may be taken when
+    // it is still within the bound and the bits it saves are worth more than the squared error it
+    // adds. The decoder never knows: it reads a residual.
+    const double offset = target[index] - double(prediction);
+    int32_t r = int32_t(std::floor(offset / step + 0.5));
+    if (lambda > 0 && r != 0) {
+      const int32_t nearer = r > 0 ? r - 1 : r + 1;
+      const double e0 = offset - double(r) * step, e1 = offset - double(nearer) * step;
+      const double r0 = e.residuals.cost_bits_q8(r, ctx), r1 = e.residuals.cost_bits_q8(nearer, ctx);
+      if (std::fabs(e1) <= bound && e1 * e1 + lambda * r1 * (1.0 / 256) < e0 * e0 + lambda * r0 * (1.0 / 256)) r = nearer;
     }
-    const int32_t r = value - prediction;  // |value|, |prediction| <= 2^30: no overflow
+    const int64_t v = int64_t(prediction) + int64_t(step) * r;
+    require(v >= -int64_t(kGridLimit) && v <= int64_t(kGridLimit), "quantization step too small for the extent of the mesh (grid limit 2^30)");
+    value = int32_t(v);
     e.residuals.encode(e.rc, r, ctx);
     return r;
   }
-  uint32_t cost(uint32_t layer, int ctx, int32_t residual) { return layers[layer].residuals.cost_bits_q8(residual, ctx); }
+  // value - prediction in grid units; the predictor choice costs the residual it would code.
+  uint32_t cost(uint32_t layer, int ctx, int32_t offset) {
+    const int32_t r = offset >= 0 ? (offset + step / 2) / step : -((step / 2 - offset) / step);
+    return layers[layer].residuals.cost_bits_q8(r, ctx);
+  }
   template <class Cost>
   int choose(uint32_t layer, Cost cost_of) {
     const uint64_t linear = cost_of(kPredictLinear);
@@ -67,8 +74,9 @@ struct EncoderIo {
   }
 };
 
-// Marks every vertex whose position equals another vertex's in every frame.
-std::vector<uint8_t> coincident_vertices(const MeshSequence& s) {
+// The copy table: vertices whose position equals another vertex's in every frame (split copies of
+// a seam), each pointing at the copy coded first (coarsest layer, then earliest in its layer).
+std::vector<VertexCopy> coincident_vertices(const MeshSequence& s, const Layers& layers) {
   const uint32_t n = s.vertex_count;
   std::vector<uint32_t> order(n);
   for (uint32_t v = 0; v < n; ++v) order[v] = v;
@@ -79,7 +87,6 @@ std::vector<uint8_t> coincident_vertices(const MeshSequence& s) {
     return a < b;  // a total order: the result does not depend on the sort algorithm
   };
   std::sort(order.begin(), order.end(), key_less);
-  std::vector<uint8_t> exact(n, 0);
   const size_t frames = s.frame_count();
   auto same_trajectory = [&](uint32_t a, uint32_t b) {
     for (size_t f = 0; f < frames; ++f) {
@@ -89,20 +96,34 @@ std::vector<uint8_t> coincident_vertices(const MeshSequence& s) {
     }
     return true;
   };
-  for (uint32_t i = 0; i + 1 < n; ++i) {
-    const uint32_t a = order[i], b = order[i + 1];
-    if (p0[a * 3] == p0[b * 3] && p0[a * 3 + 1] == p0[b * 3 + 1] && p0[a * 3 + 2] == p0[b * 3 + 2] && same_trajectory(a, b))
-      exact[a] = exact[b] = 1;
+  std::vector<uint32_t> rank(n, 0);  // coding position of every vertex within a frame
+  uint32_t next = 0;
+  for (const auto& layer : layers.vertices)
+    for (uint32_t v : layer) rank[v] = next++;
+  // Runs of neighbours in `order` with equal trajectories form a group; its source is the member
+  // of lowest rank.
+  std::vector<uint32_t> source(n);
+  for (uint32_t v = 0; v < n; ++v) source[v] = v;
+  for (uint32_t i = 0; i + 1 < n;) {
+    uint32_t j = i;
+    while (j + 1 < n && same_trajectory(order[j], order[j + 1])) ++j;
+    uint32_t best = order[i];
+    for (uint32_t k = i; k <= j; ++k)
+      if (rank[order[k]] < rank[best]) best = order[k];
+    for (uint32_t k = i; k <= j; ++k) source[order[k]] = best;
+    i = j + 1;
   }
-  return exact;
+  std::vector<VertexCopy> copies;
+  for (uint32_t v = 0; v < n; ++v)
+    if (source[v] != v) copies.push_back({v, source[v]});
+  return copies;
 }
 
 // Encodes one segment; returns its stream per layer. grid holds the rounded originals on entry
 // and the reconstruction of the segment's frames on return (they differ only with RDO).
 std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& order, size_t begin, size_t end,
                                                  std::vector<int32_t>& grid, const Layers& layers,
-                                                 const StreamHeader& h, const MeshSequence& sequence, double lambda,
-                                                 const std::vector<uint8_t>& exact) {
+                                                 const StreamHeader& h, const MeshSequence& sequence, double lambda) {
   const size_t frame_size = size_t(h.vertex_count) * 3;
   std::vector<LayerEncoder> enc(h.layer_count);
   EncoderIo io{enc};
@@ -120,20 +141,19 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
     if (frame < 0) return FrameData{};
     return FrameData{grid.data() + size_t(frame) * frame_size, memo ? &local[uint32_t(frame)] : nullptr};
   };
-  std::vector<double> target(lambda > 0 ? frame_size : 0);
+  std::vector<double> target(frame_size);
+  io.target = target.data();
+  io.bound = double(kGridPerBound);
   for (size_t i = begin; i < end; ++i) {
     const CodedFrame& cf = order[i];
     if (memo) local[cf.frame].reset(h.vertex_count);
     FrameRefs f{grid.data() + cf.frame * frame_size, memo ? &local[cf.frame] : nullptr, data(cf.past), data(cf.future)};
-    if (lambda > 0) {
-      const float* x = sequence.frame(cf.frame);
-      for (size_t k = 0; k < frame_size; ++k) target[k] = double(x[k]) / h.step;
-      io.target = target.data();
-      io.exact = exact.data();
-      // Frames no other frame predicts from (the finest B level) can afford coarser
-      // decisions: their errors do not propagate.
-      io.lambda = last_use[cf.frame] == i ? lambda * kLeafLambdaFactor : lambda;
-    }
+    const float* x = sequence.frame(cf.frame);
+    for (size_t k = 0; k < frame_size; ++k) target[k] = double(x[k]) / h.step;
+    io.step = h.level_step(cf.level);
+    // Frames no other frame predicts from (the finest B level) can afford coarser
+    // decisions: their errors do not propagate.
+    io.lambda = (last_use[cf.frame] == i ? lambda * kLeafLambdaFactor : lambda) * (kGridPerBound * kGridPerBound);
     code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), io);
     for (int32_t used : {int32_t(cf.frame), cf.past, cf.future})
       if (used >= 0 && last_use[uint32_t(used)] == i) local.erase(uint32_t(used));
@@ -157,6 +177,11 @@ void check_layers_match(const StreamHeader& h, const Layers& layers) {
     require(layers.vertices[l].size() == h.layer_vertex_counts[l],
             "layer " + std::to_string(l + 1) + " has " + std::to_string(layers.vertices[l].size()) +
                 " vertices in the decomposition but " + std::to_string(h.layer_vertex_counts[l]) + " in the stream");
+  // A copy's source must be decoded whenever the copy is (layered decoding).
+  for (const VertexCopy& c : h.copies)
+    require(c.vertex < h.vertex_count && c.source < h.vertex_count &&
+                layers.layer_of_vertex[c.source] <= layers.layer_of_vertex[c.vertex],
+            "stream copy table: vertex " + std::to_string(c.vertex) + " copies a vertex of a finer layer");
 }
 
 Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const EncodeOptions& o) {
@@ -170,13 +195,15 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
   h.layer_count = uint32_t(layers.layer_count);
   h.group_size = o.group_size;
   h.keyframe_interval = o.keyframe_interval;
-  // The caller's step d bounds the error by d/2. With RDO the grid is d/2 and a coordinate may
-  // move one grid step toward its prediction: still within d/2 of the original.
+  // The caller's step d bounds the error by d/2 (quantizer.h: the grid and the residual steps).
   const double unit = o.step > 0 ? o.step : step_for_bits(sequence, o.bits);
   require(o.rdo_lambda >= 0 && o.rdo_lambda <= 100, "RDO lambda must be in 0..100");
-  h.step = o.rdo_lambda > 0 ? unit * 0.5 : unit;
+  h.step = unit / (2 * kGridPerBound);
+  h.level_steps = level_steps_for(h.group_size, o.rdo_lambda > 0);
+  h.error_bound = h.step * kGridPerBound;
   h.predictor = o.predictor;
   for (const auto& l : layers.vertices) h.layer_vertex_counts.push_back(uint32_t(l.size()));
+  h.copies = coincident_vertices(sequence, layers);
   check_header(h);
   check_layers_match(h, layers);
 
@@ -185,8 +212,6 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
   for (uint32_t f = 0; f < h.frame_count; ++f)
     quantize_frame(sequence.frame(f), h.vertex_count, h.step, grid.data() + f * frame_size);
 
-  // Computed once for all segments: which vertices RDO must leave alone (seam copies).
-  const std::vector<uint8_t> exact = o.rdo_lambda > 0 ? coincident_vertices(sequence) : std::vector<uint8_t>();
   const std::vector<CodedFrame> order = coding_order(h.frame_count, h.group_size, h.keyframe_interval);
   const uint32_t segments = segment_count(h.frame_count, h.keyframe_interval);
   std::vector<size_t> seg_begin(segments + 1, order.size());
@@ -198,7 +223,7 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
   const uint32_t threads = uint32_t(o.threads < 1 ? 1 : o.threads);
   if (threads == 1 || segments == 1) {
     for (uint32_t seg = 0; seg < segments; ++seg)
-      per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda, exact);
+      per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda);
   } else {
     std::vector<std::thread> pool;
     std::vector<std::string> errors(threads);
@@ -206,7 +231,7 @@ Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const
       pool.emplace_back([&, t] {
         try {
           for (uint32_t seg = t; seg < segments; seg += threads)
-            per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda, exact);
+            per_segment[seg] = encode_segment(order, seg_begin[seg], seg_begin[seg + 1], grid, layers, h, sequence, o.rdo_lambda);
         } catch (const std::exception& e) {
           errors[t] = e.what();
         }

@@ -7,17 +7,17 @@ namespace {
 // Frames strictly between anchors a and b, by recursive bisection (explicit stack: no recursion
 // depth limit on long groups).
 void bisect(uint32_t a, uint32_t b, uint32_t segment, std::vector<CodedFrame>& out) {
-  struct Span { uint32_t a, b; };
-  std::vector<Span> stack{{a, b}};
+  struct Span { uint32_t a, b, level; };
+  std::vector<Span> stack{{a, b, 1}};
   while (!stack.empty()) {
     Span s = stack.back();
     stack.pop_back();
     if (s.b - s.a < 2) continue;
     uint32_t m = s.a + (s.b - s.a) / 2;
-    out.push_back({m, int32_t(s.a), int32_t(s.b), segment});
+    out.push_back({m, int32_t(s.a), int32_t(s.b), segment, s.level});
     // Left half first: push it last.
-    stack.push_back({m, s.b});
-    stack.push_back({s.a, m});
+    stack.push_back({m, s.b, s.level + 1});
+    stack.push_back({s.a, m, s.level + 1});
   }
 }
 

@@ -19,6 +19,7 @@ struct CodedFrame {
   int32_t past = -1;    // reference frame before `frame`, or -1 (intra)
   int32_t future = -1;  // reference frame after `frame`, or -1 (not bi-directional)
   uint32_t segment = 0; // index of the segment the frame belongs to
+  uint32_t level = 0;   // temporal level: 0 intra and P anchors, k for B frames at bisection depth k
 };
 
 // The coding order of frame_count frames. group_size G >= 1 (a power of two is usual but not

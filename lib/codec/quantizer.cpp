@@ -24,6 +24,17 @@ double step_for_bits(const MeshSequence& s, int bits) {
   return diagonal / double(uint64_t(1) << bits);
 }
 
+std::vector<uint8_t> level_steps_for(uint32_t group_size, bool rdo) {
+  if (!rdo) return {uint8_t(2 * kGridPerBound)};
+  // Deepest B level of a group of G frames: ceil(log2(G)) (0 when there are no B frames).
+  uint32_t deepest = 0;
+  while ((uint32_t(1) << deepest) < group_size) ++deepest;
+  std::vector<uint8_t> steps(deepest + 1, uint8_t(kGridPerBound));
+  if (deepest >= 1) steps[deepest] = uint8_t(kGridPerBound * 3 / 2);
+  if (deepest >= 2) steps[deepest - 1] = uint8_t(kGridPerBound * 5 / 4);
+  return steps;
+}
+
 void quantize_frame(const float* positions, uint32_t vertex_count, double step, int32_t* grid) {
   require(step > 0 && std::isfinite(step), "quantization step must be positive and finite");
   const double limit = double(1 << 30);

@@ -1,10 +1,15 @@
-// The quantization grid: every position is coded as the integer nearest to x / step.
+// The quantization grid and the residual steps.
 //
-// Quantizing positions once, before prediction, makes the closed loop exact: the encoder's
-// reconstruction of a vertex is its grid position whatever the prediction was, so encoder and
-// decoder hold identical integers, predictions are computed from those integers only, and every
-// decoded coordinate is within step/2 of the original (plus float rounding of the output). It is
-// equivalent to quantizing each prediction residual with a uniform quantizer of the same step.
+// Positions live on an integer grid of unit g; predictions are computed from grid integers only
+// and rounded to the grid, so encoder and decoder hold identical integers (the closed loop). The
+// residual is quantized, not the position: a frame at temporal level k codes r and reconstructs
+// prediction + m_k * r, where the residual step m_k (in grid units) is coarser than the grid.
+// With the user's error unit d (bound d/2), the grid is d / (2 * kGridPerBound): predictions keep
+// that precision instead of being rounded to the residual step, which is what made quantizing
+// positions on a d/2 grid expensive (rounding both the position and the prediction adds the
+// noise of two roundings to every small residual: 11% of the stream on Cow, 26% on Chicken at
+// KG 0.15). The encoder picks r so that the reconstruction stays within kGridPerBound grid units
+// (d/2) of the original.
 #pragma once
 
 #include <cstdint>
@@ -13,6 +18,18 @@
 #include "common/mesh_sequence.h"
 
 namespace strata {
+
+// Grid units per error bound: grid = d / (2 * kGridPerBound). 4 measured as good as 8 and 1.3%
+// smaller than 2 on Cow.
+constexpr int kGridPerBound = 4;
+
+// Residual steps (grid units) per temporal level for a frame order with group size G.
+// Without RDO every level rounds to the nearest point of a step-d lattice (2 * kGridPerBound
+// grid units: error <= d/2). With RDO the step is d/2 and the encoder may take the lattice point
+// one step nearer the prediction while it stays within d/2; the two deepest B levels (the frames
+// no other frame, or only the deepest, predicts from) use 5/4 and 3/2 of that step (cascading,
+// as video codecs do: their errors do not propagate).
+std::vector<uint8_t> level_steps_for(uint32_t group_size, bool rdo);
 
 // Step for "bits" of precision: the frame-0 bounding-box diagonal / 2^bits (the authors'
 // convention). Throws Error for bits outside 1..30 or an empty/degenerate frame 0.

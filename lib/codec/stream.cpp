@@ -68,6 +68,24 @@ void check_header(const StreamHeader& h) {
   uint64_t total = 0;
   for (uint32_t c : h.layer_vertex_counts) total += c;
   require(total == h.vertex_count, "layer vertex counts do not add up to the vertex count");
+  require(!h.level_steps.empty() && h.level_steps.size() <= size_t(kMaxLevelSteps), "stream level step table must have 1..16 entries");
+  uint8_t largest = 0;
+  for (uint8_t m : h.level_steps) {
+    require(m >= 1, "stream level step 0");
+    largest = m > largest ? m : largest;
+  }
+  // The stated bound must be honest at least for the rounding: half a residual step.
+  require(std::isfinite(h.error_bound) && h.error_bound >= double(largest) * h.step * 0.5,
+          "stream error bound is below half its largest residual step");
+  require(h.copies.size() < h.vertex_count, "stream copy table is larger than the mesh");
+  std::vector<uint8_t> is_copy(h.vertex_count, 0);
+  for (size_t i = 0; i < h.copies.size(); ++i) {
+    const VertexCopy& c = h.copies[i];
+    require(c.vertex < h.vertex_count && c.source < h.vertex_count, "stream copy table names a vertex outside the mesh");
+    require(i == 0 || h.copies[i - 1].vertex < c.vertex, "stream copy table is not in ascending vertex order");
+    is_copy[c.vertex] = 1;
+  }
+  for (const VertexCopy& c : h.copies) require(!is_copy[c.source], "stream copy table: a copy's source is itself a copy");
 }
 
 std::vector<uint8_t> serialize_header(const StreamHeader& h, const std::vector<uint64_t>& chunk_sizes) {
@@ -87,6 +105,14 @@ std::vector<uint8_t> serialize_header(const StreamHeader& h, const std::vector<u
   for (uint64_t c : chunk_sizes) {
     require(c <= 0xFFFFFFFFu, "layer chunk larger than 4 GiB");
     put_u32(out, uint32_t(c));
+  }
+  put_f64(out, h.error_bound);
+  put_u8(out, uint8_t(h.level_steps.size()));
+  for (uint8_t m : h.level_steps) put_u8(out, m);
+  put_u32(out, uint32_t(h.copies.size()));
+  for (const VertexCopy& c : h.copies) {
+    put_u32(out, c.vertex);
+    put_u32(out, c.source);
   }
   return out;
 }
@@ -118,9 +144,22 @@ StreamHeader parse_header(const uint8_t* data, size_t size, size_t* header_size,
   h.step = r.f64("header");
   require(h.layer_count >= 1 && h.layer_count <= uint32_t(kMaxLayers), "stream layer count outside 1..32");
   for (uint32_t l = 0; l < h.layer_count; ++l) h.layer_vertex_counts.push_back(r.u32("layer table"));
-  check_header(h);
   std::vector<uint64_t> sizes;
   for (uint32_t l = 0; l < h.layer_count; ++l) sizes.push_back(r.u32("chunk table"));
+  h.error_bound = r.f64("header");
+  const uint8_t levels = r.u8("level step table");
+  require(levels >= 1 && levels <= kMaxLevelSteps, "stream level step table must have 1..16 entries");
+  h.level_steps.clear();
+  for (uint8_t i = 0; i < levels; ++i) h.level_steps.push_back(r.u8("level step table"));
+  const uint32_t copies = r.u32("copy table");
+  // Bounded by the bytes present before anything is allocated for it.
+  r.need(size_t(copies) * 8, "copy table");
+  h.copies.resize(copies);
+  for (VertexCopy& c : h.copies) {
+    c.vertex = r.u32("copy table");
+    c.source = r.u32("copy table");
+  }
+  check_header(h);
   if (header_size) *header_size = r.pos;
   if (chunk_sizes) *chunk_sizes = sizes;
   return h;

@@ -18,8 +18,20 @@ enum class PredictorMode : uint8_t {
   adaptive = 2,  // encoder chooses per layer and frame, one coded bit per (layer > 1, frame)
 };
 
-constexpr uint8_t kStreamVersion = 1;
+constexpr uint8_t kStreamVersion = 2;
 constexpr int kMaxLayers = 32;
+// Temporal levels with their own residual step (level 0: intra and P frames, level k: B frames
+// at bisection depth k; frames deeper than the table use its last entry).
+constexpr int kMaxLevelSteps = 16;
+
+// A vertex whose decoded position is that of another vertex in every frame (the split copies of
+// a UV or normal seam): the copy is still coded (its neighbours are predicted from it), but the
+// decoder outputs the source's position for it, so a seam cannot open whatever the residual
+// quantization did to either copy.
+struct VertexCopy {
+  uint32_t vertex = 0;
+  uint32_t source = 0;  // in the same layer as `vertex` or a coarser one, and not a copy itself
+};
 
 struct StreamHeader {
   uint32_t vertex_count = 0;
@@ -27,9 +39,21 @@ struct StreamHeader {
   uint32_t layer_count = 1;
   uint32_t group_size = 1;         // 1: LOPC; 2: LBPC; 2^k: hierarchical B
   uint32_t keyframe_interval = 0;  // 0: one segment
-  double step = 0;                 // quantization step
+  double step = 0;                 // grid unit: positions are integers times step
+  // Residual step, in grid units, per temporal level (a coded residual r moves the position by
+  // level_steps[level] * r from its prediction). 1..kMaxLevelSteps entries, each 1..255.
+  std::vector<uint8_t> level_steps{1};
+  // The encoder's guarantee: every decoded coordinate is within error_bound of the original (plus
+  // the float rounding of the output). At least max(level_steps) * step / 2.
+  double error_bound = 0;
   PredictorMode predictor = PredictorMode::adaptive;
   std::vector<uint32_t> layer_vertex_counts;  // layer_count entries, must match the decomposition
+  std::vector<VertexCopy> copies;             // ascending by vertex, each vertex at most once
+
+  // Residual step (grid units) of a frame at temporal level `level`.
+  int32_t level_step(uint32_t level) const {
+    return level_steps[level < level_steps.size() ? level : level_steps.size() - 1];
+  }
 };
 
 // A layer chunk split into its segments (views into the chunk bytes).
@@ -59,7 +83,9 @@ Stream parse_stream(const uint8_t* data, size_t size);
 std::vector<uint8_t> join_segments(const std::vector<std::vector<uint8_t>>& segments);
 std::vector<SegmentView> split_chunk(const uint8_t* data, size_t size, uint32_t segment_count);
 
-// Checks that a header is consistent on its own (counts, ranges). Throws Error otherwise.
+// Checks that a header is consistent on its own (counts, ranges, the copy table's vertex indices and
+// order). Throws Error otherwise. That copies point into coarser-or-equal layers is checked
+// against the decomposition (check_layers_match in codec.h).
 void check_header(const StreamHeader& header);
 
 }  // namespace strata

@@ -274,8 +274,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   report.frames = uint32_t(F);
   report.layers = h.layer_count;
   report.step = h.step;
-  // Plain rounding: half a grid step; RDO (grid d/2) may move one grid step: still d/2.
-  report.error_bound = options.codec.rdo_lambda > 0 ? h.step : h.step / 2;
+  report.error_bound = h.error_bound;  // the stream's own guarantee
   report.kg = e.metrics.kg;
   report.max_abs = e.metrics.max_abs;
   report.draco_bytes = draco.bytes.size();

@@ -64,8 +64,9 @@ TEST(Codec, RoundTripWithinHalfStepForEveryOrderAndPredictor) {
     std::vector<float> decoded = decode_sequence(parsed, layers, parsed.header.layer_count);
     SCOPED_TRACE("group " + std::to_string(c.group) + " key " + std::to_string(c.key) + " predictor " +
                  std::to_string(int(c.predictor)));
-    // The default (RDO) codes on a grid of d/2 and keeps the error within d/2.
-    EXPECT_EQ(stream.header.step, step_for_bits(s, 10) / 2);
+    // The grid is d/8; the header states the bound d/2 and the decoder keeps it.
+    EXPECT_EQ(stream.header.step, step_for_bits(s, 10) / 8);
+    EXPECT_EQ(stream.header.error_bound, step_for_bits(s, 10) / 2);
     expect_within_half_step(s, decoded, step_for_bits(s, 10));
   }
 }
@@ -89,17 +90,23 @@ TEST(Codec, PlainRoundingAndRdoBothKeepTheBound) {
   o.group_size = 16;
   o.rdo_lambda = 0;
   Stream plain = encode_sequence(s, layers, o);
-  EXPECT_EQ(plain.header.step, step_for_bits(s, 9));
+  // Plain rounding: one residual step of d (8 grid units of d/8) at every level.
+  EXPECT_EQ(plain.header.step, step_for_bits(s, 9) / 8);
+  EXPECT_EQ(plain.header.level_steps, (std::vector<uint8_t>{8}));
   expect_within_half_step(s, decode_sequence(plain, layers, 5), step_for_bits(s, 9));
   for (double lambda : {0.05, 0.1, 0.5, 5.0}) {
     o.rdo_lambda = lambda;
     Stream rdo = encode_sequence(s, layers, o);
+    // RDO: step d/2 at the anchors and shallow B levels, 5d/8 and 3d/4 at the two deepest (G = 16).
+    EXPECT_EQ(rdo.header.level_steps, (std::vector<uint8_t>{4, 4, 4, 5, 6}));
+    EXPECT_EQ(rdo.header.error_bound, step_for_bits(s, 9) / 2);
     expect_within_half_step(s, decode_sequence(rdo, layers, 5), step_for_bits(s, 9));
   }
-  // A larger lambda trades error for rate: the stream shrinks.
-  o.rdo_lambda = 0.05;
+  // A larger lambda trades error for rate: the stream shrinks (up to a point: beyond it the
+  // references get so coarse that prediction suffers).
+  o.rdo_lambda = 0.01;
   const size_t small_lambda = serialize(encode_sequence(s, layers, o)).size();
-  o.rdo_lambda = 5.0;
+  o.rdo_lambda = 0.2;
   const size_t large_lambda = serialize(encode_sequence(s, layers, o)).size();
   EXPECT_LT(large_lambda, small_lambda);
 }
@@ -111,8 +118,51 @@ TEST(Codec, AbsoluteStepIsHonoured) {
   o.step = 0.003;
   o.rdo_lambda = 0;
   Stream stream = encode_sequence(s, layers, o);
-  EXPECT_EQ(stream.header.step, 0.003);
+  EXPECT_EQ(stream.header.error_bound, 0.0015);
   expect_within_half_step(s, decode_sequence(stream, layers, 3), 0.003);
+}
+
+TEST(Quantizer, LevelStepsCascadeOnlyInTheDeepestBLevels) {
+  EXPECT_EQ(level_steps_for(1, true), (std::vector<uint8_t>{4}));  // I P P: no B frames
+  EXPECT_EQ(level_steps_for(2, true), (std::vector<uint8_t>{4, 6}));
+  EXPECT_EQ(level_steps_for(4, true), (std::vector<uint8_t>{4, 5, 6}));
+  EXPECT_EQ(level_steps_for(16, true), (std::vector<uint8_t>{4, 4, 4, 5, 6}));
+  EXPECT_EQ(level_steps_for(1024, true).size(), 11u);
+  EXPECT_EQ(level_steps_for(16, false), (std::vector<uint8_t>{8}));
+}
+
+TEST(StreamHeader, LevelStepsBoundAndCopiesRoundTripAndAreChecked) {
+  MeshSequence s = synth::uv_seam_cylinder(12, 6, 5);
+  Layers layers = layers_of(s, 3);
+  EncodeOptions o;
+  o.group_size = 4;
+  const Stream stream = encode_sequence(s, layers, o);
+  ASSERT_FALSE(stream.header.copies.empty()) << "the seam's copies are in the table";
+  const std::vector<uint8_t> bytes = serialize(stream);
+  const Stream parsed = parse_stream(bytes.data(), bytes.size());
+  EXPECT_EQ(parsed.header.level_steps, stream.header.level_steps);
+  EXPECT_EQ(parsed.header.error_bound, stream.header.error_bound);
+  ASSERT_EQ(parsed.header.copies.size(), stream.header.copies.size());
+  for (size_t i = 0; i < parsed.header.copies.size(); ++i) {
+    EXPECT_EQ(parsed.header.copies[i].vertex, stream.header.copies[i].vertex);
+    EXPECT_EQ(parsed.header.copies[i].source, stream.header.copies[i].source);
+  }
+  auto refused = [&](auto change) {
+    StreamHeader h = stream.header;
+    change(h);
+    return [h] { check_header(h); };
+  };
+  EXPECT_THROW(refused([](StreamHeader& h) { h.error_bound = h.step * 2.9; })(), Error);  // below 6 * step / 2
+  EXPECT_THROW(refused([](StreamHeader& h) { h.level_steps.assign(17, 4); })(), Error);
+  EXPECT_THROW(refused([](StreamHeader& h) { h.level_steps = {4, 0}; })(), Error);
+  EXPECT_THROW(refused([](StreamHeader& h) { h.copies.push_back({h.vertex_count, 0}); })(), Error);
+  EXPECT_THROW(refused([](StreamHeader& h) { std::swap(h.copies.front(), h.copies.back()); h.copies.push_back(h.copies.front()); })(), Error);
+  EXPECT_THROW(refused([](StreamHeader& h) { h.copies.push_back({h.vertex_count - 1, h.copies.front().vertex}); })(), Error);
+  // A copy whose source is in a finer layer would be shown undecoded in a coarse decode.
+  StreamHeader finer = stream.header;
+  finer.copies = {{layers.vertices[0].front(), layers.vertices[2].front()}};
+  check_header(finer);  // fine on its own
+  EXPECT_THROW(check_layers_match(finer, layers), Error);
 }
 
 TEST(Codec, LayeredDecodingMatchesFullDecodeOnCoarseVertices) {
@@ -266,22 +316,31 @@ TEST(Codec, TinyAndDegenerateMeshes) {
   }
 }
 
-TEST(Codec, SeamCopiesStayCoincidentUnderRdo) {
-  // Split vertices of a UV seam share their trajectory; RDO must not move the copies apart.
+TEST(Codec, SeamCopiesStayCoincident) {
+  // Split vertices of a UV seam share their trajectory; their predictions differ, so their
+  // quantized residuals do too: the copy table must keep them together in the output, with and
+  // without RDO, in every layered decode that decodes both.
   MeshSequence s = synth::uv_seam_cylinder(24, 10, 12);
   Layers layers = layers_of(s, 0);
-  EncodeOptions o;
-  o.bits = 8;
-  o.group_size = 4;
-  o.rdo_lambda = 1.0;
-  Stream stream = encode_sequence(s, layers, o);
-  std::vector<float> decoded = decode_sequence(stream, layers, stream.header.layer_count);
   const uint32_t columns = 25;
-  for (uint32_t f = 0; f < 12; ++f)
-    for (uint32_t row = 0; row < 10; ++row)
-      for (int a = 0; a < 3; ++a) {
-        const size_t first = (size_t(f) * s.vertex_count + row * columns) * 3 + a;
-        const size_t copy = (size_t(f) * s.vertex_count + row * columns + 24) * 3 + a;
-        ASSERT_EQ(decoded[first], decoded[copy]) << "frame " << f << " row " << row;
+  for (double lambda : {0.0, 1.0}) {
+    EncodeOptions o;
+    o.bits = 8;
+    o.group_size = 4;
+    o.rdo_lambda = lambda;
+    Stream stream = encode_sequence(s, layers, o);
+    EXPECT_EQ(stream.header.copies.size(), 10u) << "one copy per row";
+    for (uint32_t max_layer = 1; max_layer <= stream.header.layer_count; ++max_layer) {
+      std::vector<float> decoded = decode_sequence(stream, layers, max_layer);
+      for (uint32_t row = 0; row < 10; ++row) {
+        const uint32_t first = row * columns, copy = row * columns + 24;
+        if (layers.layer_of_vertex[first] > max_layer || layers.layer_of_vertex[copy] > max_layer) continue;
+        for (uint32_t f = 0; f < 12; ++f)
+          for (int a = 0; a < 3; ++a)
+            ASSERT_EQ(decoded[(size_t(f) * s.vertex_count + first) * 3 + a], decoded[(size_t(f) * s.vertex_count + copy) * 3 + a])
+                << "lambda " << lambda << " layers " << max_layer << " frame " << f << " row " << row;
       }
+    }
+    expect_within_half_step(s, decode_sequence(stream, layers, stream.header.layer_count), step_for_bits(s, 8));
+  }
 }

@@ -73,6 +73,10 @@ TEST(FrameOrder, HierarchicalBisects) {
   EXPECT_EQ(frames_of(order), (std::vector<uint32_t>{0, 8, 4, 2, 1, 3, 6, 5, 7}));
   EXPECT_EQ(order[2].past, 0);
   EXPECT_EQ(order[2].future, 8);
+  // Temporal levels: anchors 0, then the bisection depth (frames 0 8 4 2 1 3 6 5 7).
+  std::vector<uint32_t> levels;
+  for (const auto& c : order) levels.push_back(c.level);
+  EXPECT_EQ(levels, (std::vector<uint32_t>{0, 0, 1, 2, 3, 3, 2, 3, 3}));
 }
 
 TEST(FrameOrder, KeyFramesStartIndependentSegments) {

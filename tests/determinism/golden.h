@@ -15,7 +15,7 @@
 
 namespace strata_test {
 
-constexpr uint64_t kGoldenStreamHash = 0x82e5b19c31ef1acbull;
+constexpr uint64_t kGoldenStreamHash = 0x105b23ef6b131e87ull;
 
 inline uint64_t fnv1a64(const std::vector<uint8_t>& bytes) {
   uint64_t h = 0xcbf29ce484222325ull;

@@ -20,6 +20,13 @@ const stream = new Uint8Array(readFileSync(path.join(dir, name + '.stream')));
 const expected = new Float32Array(new Uint8Array(readFileSync(path.join(dir, name + '.f32'))).buffer);
 const vertexCount = 642;  // synth::closed_surface(3, 24)
 
+// Stream header length (spec/bitstream.md 3): 45 + 8L + N + 8C bytes.
+function headerSize(s) {
+  const L = s[5], N = s[40 + 8 * L];
+  const C = new DataView(s.buffer, s.byteOffset, s.byteLength).getUint32(41 + 8 * L + N, true);
+  return 45 + 8 * L + N + 8 * C;
+}
+
 function throwsStrata(fn, pattern) {
   assert.throws(fn, (e) => e instanceof StrataError && pattern.test(e.message), `expected StrataError ${pattern}`);
 }
@@ -32,7 +39,7 @@ assert.ok(d.layerCount > 1);
 assert.equal(d.maxLayer, d.layerCount);
 assert.equal(d.layers.length, d.layerCount);
 assert.equal(d.layers.reduce((s, l) => s + l.vertices, 0), vertexCount);
-assert.equal(32 + 8 * d.layerCount + d.layers.reduce((s, l) => s + l.bytes, 0), stream.length);
+assert.equal(headerSize(stream) + d.layers.reduce((s, l) => s + l.bytes, 0), stream.length);
 assert.equal(d.predictor, 'adaptive');
 assert.ok(d.step > 0);
 const layerOf = d.layerOfVertex();
@@ -50,7 +57,7 @@ d.free();  // harmless
 throwsStrata(() => d.next(), /freed/);
 
 // Coarse: the base layer only, from the stream cut after chunk 1.
-const cut = 32 + 8 * d.layerCount + d.layers[0].bytes;
+const cut = headerSize(stream) + d.layers[0].bytes;
 const coarse = strata.createDecoder({ indices, vertexCount, stream: stream.subarray(0, cut), maxLayer: 1 });
 const lod = coarse.lodIndices();
 assert.ok(lod.length > 0 && lod.length < indices.length, 'the base connectivity is smaller');
@@ -79,7 +86,7 @@ throwsStrata(() => strata.createDecoder({ indices: other, vertexCount, stream })
 
 // A corrupt chunk fails in next() and stays failed.
 const corrupt = stream.slice();
-for (let i = 32 + 8 * d.layerCount; i < corrupt.length; i += 7) corrupt[i] ^= 0x5a;
+for (let i = headerSize(stream); i < corrupt.length; i += 7) corrupt[i] ^= 0x5a;
 const bad = strata.createDecoder({ indices, vertexCount, stream: corrupt });
 let message = null;
 try {

@@ -250,10 +250,10 @@ int cmd_encode(const std::string& input, const std::string& dir, const std::vect
     const std::vector<uint8_t> bytes = serialize(stream);
     write_file(dir + "/" + name + ".stream", bytes.data(), bytes.size());
     // The round trip in this build: every coordinate within d/2 of the original (plus the float
-    // rounding of the output). With RDO the header step is d/2.
+    // rounding of the output), and the header states that bound.
     const Stream parsed = parse_stream(bytes.data(), bytes.size());
     const std::vector<float> decoded = decode_sequence(parsed, l, parsed.header.layer_count);
-    const double d = c.encode.rdo_lambda > 0 ? 2 * parsed.header.step : parsed.header.step;
+    const double d = 2 * parsed.header.error_bound;
     double worst = 0;
     bool ok = decoded.size() == s.positions.size();
     for (size_t i = 0; ok && i < decoded.size(); ++i) {

@@ -236,9 +236,15 @@ async function loadRaw(streamUrl, indicesUrl, vertexCount) {
     primitives: [{
       mesh: 0, primitive: 0, vertexCount, frameCount: F, layerCount: r.info.layerCount, maxLayer: r.info.maxLayer,
       layerBytes: r.info.layers.map((l) => l.bytes), layerVertices: r.info.layers.map((l) => l.vertices),
-      headerBytes: 32 + 8 * r.info.layerCount, decodeMs, wasmDecodeMs: r.wasmMs, inWorker,
+      headerBytes: streamHeaderBytes(new Uint8Array(streamBuf)), decodeMs, wasmDecodeMs: r.wasmMs, inWorker,
     }],
   };
+}
+
+// Stream header length (spec/bitstream.md 3): 45 + 8L + N + 8C bytes.
+function streamHeaderBytes(s) {
+  const L = s[5], N = s[40 + 8 * L];
+  return 45 + 8 * L + N + 8 * new DataView(s.buffer, s.byteOffset, s.byteLength).getUint32(41 + 8 * L + N, true);
 }
 
 async function fetchBytes(url) {
