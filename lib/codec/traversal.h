@@ -4,7 +4,7 @@
 // reads a residual and forms the position. So the two cannot drift apart.
 //
 // Io must provide:
-//   int32_t code(uint32_t layer, int ctx, size_t index, int32_t prediction, int32_t& value);
+//   int32_t code(uint32_t layer, int ctx, int sign_ctx, size_t index, int32_t prediction, int32_t& value);
 //       (index = 3 * vertex + axis within the frame)
 //       encoder: residual = value - prediction (it may first move value, see encoder.cpp),
 //                write it, return it;
@@ -13,7 +13,7 @@
 //       the predictor (kPredictLinear or kPredictPatch) of a layer > 1 in adaptive mode;
 //       encoder: evaluate cost(mode) (bits in 1/256) for both, pick the smaller, write it;
 //       decoder: read it.
-//   uint32_t cost(uint32_t layer, int ctx, int32_t residual);   (encoders only)
+//   uint32_t cost(uint32_t layer, int ctx, int sign_ctx, int32_t residual);   (encoders only)
 //       the cost of a residual in 1/256 bits with the current models, without adapting them.
 #pragma once
 
@@ -63,6 +63,15 @@ inline int magnitude_class(const uint32_t* magnitude, Neighbourhood n) {
   return c;
 }
 
+// Sign context of a residual (0..kSignContexts-1): the vote of the signs of the neighbourhood's
+// residuals on the same axis in this frame (all already coded). Neighbouring prediction errors
+// share their sign (a region's motion is under- or overshot as a whole): 1% of Cow's stream.
+inline int sign_context(const int8_t* signs, Neighbourhood n, int axis) {
+  int vote = 0;
+  for (uint32_t i = 0; i < n.count; ++i) vote += signs[size_t(n.vertices[i]) * 3 + size_t(axis)];
+  return vote > 0 ? 1 : vote < 0 ? 2 : 0;
+}
+
 inline void predict(int mode, const FrameRefs& f, uint32_t v, Neighbourhood n, int32_t out[3]) {
   if (mode == kPredictIntra) return predict_intra(f.cur, n, out);
   const FrameData cur{f.cur, f.cur_local};
@@ -74,10 +83,12 @@ inline void predict(int mode, const FrameRefs& f, uint32_t v, Neighbourhood n, i
   return predict_linear(f.cur, f.past.grid, v, n, out);
 }
 
-// Codes the vertices of one layer of one frame with predictor `mode`. magnitude[v] receives the
-// residual magnitude of every coded vertex (the context of later vertices).
+// Codes the vertices of one layer of one frame with predictor `mode`. magnitude[v] and
+// signs[3v + axis] (-1, 0, 1) receive the residual magnitude and signs of every coded vertex (the
+// contexts of later vertices).
 template <class Io>
-void code_layer(const Layers& layers, uint32_t layer, int mode, const FrameRefs& f, uint32_t* magnitude, Io& io) {
+void code_layer(const Layers& layers, uint32_t layer, int mode, const FrameRefs& f, uint32_t* magnitude, int8_t* signs,
+                Io& io) {
   for (uint32_t v : layers.vertices[layer]) {
     const Neighbourhood n{layers.neighbours_begin(v), layers.neighbour_count(v)};
     int32_t prediction[3];
@@ -88,7 +99,8 @@ void code_layer(const Layers& layers, uint32_t layer, int mode, const FrameRefs&
     for (int a = 0; a < 3; ++a) {
       // x: context 0; y, z: 1 + 2 * class of (|residuals so far| ) + (a - 1)
       const int axis_ctx = a == 0 ? 0 : 1 + 2 * int(m < uint32_t(kAxisClasses) ? m : uint32_t(kAxisClasses - 1)) + (a - 1);
-      const int32_t r = io.code(layer, ctx + axis_ctx, size_t(v) * 3 + size_t(a), prediction[a], p[a]);
+      const int32_t r = io.code(layer, ctx + axis_ctx, sign_context(signs, n, a), size_t(v) * 3 + size_t(a), prediction[a], p[a]);
+      signs[size_t(v) * 3 + size_t(a)] = int8_t((r > 0) - (r < 0));
       const uint32_t ar = r < 0 ? uint32_t(0) - uint32_t(r) : uint32_t(r);
       m = (m + ar < m) ? 0xFFFFFFFFu : m + ar;  // saturate: corrupt input must not wrap
     }
@@ -101,9 +113,9 @@ template <class Io>
 struct CostIo {
   Io& io;
   uint64_t total = 0;
-  int32_t code(uint32_t layer, int ctx, size_t, int32_t prediction, int32_t& value) {
+  int32_t code(uint32_t layer, int ctx, int sign_ctx, size_t, int32_t prediction, int32_t& value) {
     const int32_t r = value - prediction;
-    total += io.cost(layer, ctx, r);
+    total += io.cost(layer, ctx, sign_ctx, r);
     return r;
   }
 };
@@ -111,7 +123,7 @@ struct CostIo {
 // Codes layers 0..max_layer-1 of one frame.
 template <class Io>
 void code_frame(const Layers& layers, PredictorMode predictor, const CodedFrame& cf, const FrameRefs& f,
-                uint32_t max_layer, uint32_t* magnitude, Io& io) {
+                uint32_t max_layer, uint32_t* magnitude, int8_t* signs, Io& io) {
   for (uint32_t l = 0; l < max_layer; ++l) {
     int mode = kPredictLinear;
     if (cf.past < 0) {
@@ -124,12 +136,12 @@ void code_frame(const Layers& layers, PredictorMode predictor, const CodedFrame&
         // Generic lambda: only an encoder's choose() calls it, so only encoders need cost().
         mode = io.choose(l, [&](auto candidate) {
           CostIo<Io> cost{io};
-          code_layer(layers, l, int(candidate), f, magnitude, cost);
+          code_layer(layers, l, int(candidate), f, magnitude, signs, cost);
           return cost.total;
         });
       }
     }
-    code_layer(layers, l, mode, f, magnitude, io);
+    code_layer(layers, l, mode, f, magnitude, signs, io);
   }
 }
 

@@ -21,27 +21,34 @@
 
 namespace strata {
 
-// Probability precision and adaptation rate of every adaptive bit (the spec gives the
-// measurements behind 15 / 5: 15 bits lets nearly-always-zero flags cost ~0.0014 bit instead of
-// ~0.011 at 12 bits, at no cost elsewhere; shift 5 beat 4 everywhere and learns fast enough for
-// short chunks).
+// Probability precision and adaptation rate of every adaptive bit. A model adapts fast while it is
+// young and slower as it has seen more bits: shift 2 for its first 8 updates, 3 for the next 8,
+// ... 6 from its 33rd update on (the spec gives the measurements: a fixed shift 5 was 1% larger
+// on Cow, a fixed shift 6 learnt too slowly in short contexts).
 constexpr int kProbBits = 15;
 constexpr uint32_t kProbOne = 1u << kProbBits;  // 32768
-constexpr int kAdaptShift = 5;
+constexpr int kFirstShift = 2;
+constexpr int kLastShift = 6;
+constexpr int kUpdatesPerShift = 8;
+constexpr uint8_t kWarmUpUpdates = (kLastShift - kFirstShift) * kUpdatesPerShift;  // 32
 // Largest count accepted by encode_direct / decode_direct.
 constexpr int kMaxDirectBits = 32;
 
-// An adaptive binary model: p is the probability of a 0 bit in units of 1/32768.
-// Invariant: the update rule keeps p in [31, 32737], so both bits always have a nonzero range.
+// An adaptive binary model: p is the probability of a 0 bit in units of 1/32768, updates the
+// number of updates so far (saturating at kWarmUpUpdates).
+// Invariant: the update rule keeps p in [63, 32705], so both bits always have a nonzero range.
 struct BitModel {
   uint16_t p = kProbOne / 2;
+  uint8_t updates = 0;
 
   // The one update rule, shared by encoder and decoder.
   void update(int bit) {
+    const int shift = kFirstShift + updates / kUpdatesPerShift;
+    updates = uint8_t(updates + (updates < kWarmUpUpdates));
     if (bit)
-      p = uint16_t(p - (p >> kAdaptShift));
+      p = uint16_t(p - (p >> shift));
     else
-      p = uint16_t(p + ((kProbOne - p) >> kAdaptShift));
+      p = uint16_t(p + ((kProbOne - p) >> shift));
   }
 };
 

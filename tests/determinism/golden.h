@@ -15,7 +15,7 @@
 
 namespace strata_test {
 
-constexpr uint64_t kGoldenStreamHash = 0x105b23ef6b131e87ull;
+constexpr uint64_t kGoldenStreamHash = 0x0eccc9f395575b17ull;
 
 inline uint64_t fnv1a64(const std::vector<uint8_t>& bytes) {
   uint64_t h = 0xcbf29ce484222325ull;

@@ -134,9 +134,25 @@ TEST(RangeCoder, SkewedModelsCompress) {
 TEST(RangeCoder, ModelProbabilityStaysInBounds) {
   BitModel m;
   for (int i = 0; i < 10000; ++i) m.update(1);
-  EXPECT_EQ(m.p, 31);
+  EXPECT_EQ(m.p, 63);
   for (int i = 0; i < 10000; ++i) m.update(0);
-  EXPECT_EQ(m.p, 32737);
+  EXPECT_EQ(m.p, 32705);
+  EXPECT_EQ(m.updates, kWarmUpUpdates);
+}
+
+TEST(RangeCoder, ModelAdaptsFastWhileYoungThenSlowly) {
+  BitModel m;
+  m.update(1);  // shift 2: a quarter of the way
+  EXPECT_EQ(m.p, 16384 - 4096);
+  for (int i = 1; i < 8; ++i) m.update(0);
+  const uint16_t after8 = m.p;
+  m.update(1);  // 9th update: shift 3
+  EXPECT_EQ(m.p, after8 - (after8 >> 3));
+  BitModel old;
+  for (int i = 0; i < 40; ++i) old.update(i % 2);
+  const uint16_t before = old.p;
+  old.update(1);  // saturated: shift 6
+  EXPECT_EQ(old.p, before - (before >> 6));
 }
 
 TEST(RangeCoder, FinishResetsTheEncoder) {

@@ -14,12 +14,14 @@ class Dec:
         while s.range < (1 << 24):
             if s.code >= s.range: s.bad = True
             s.range = (s.range << 8) & M32; s.code = ((s.code << 8) | s.byte()) & M32
-    def bit(s, m):  # m: list [p]
+    def bit(s, m):  # m: list [p, updates]
         bound = (s.range >> 15) * m[0]
+        shift = 2 + m[1] // 8
+        if m[1] < 32: m[1] += 1
         if s.code < bound:
-            s.range = bound; m[0] += (32768 - m[0]) >> 5; b = 0
+            s.range = bound; m[0] += (32768 - m[0]) >> shift; b = 0
         else:
-            s.code -= bound; s.range -= bound; m[0] -= m[0] >> 5; b = 1
+            s.code -= bound; s.range -= bound; m[0] -= m[0] >> shift; b = 1
         s.norm(); return b
     def direct(s, n):
         v = 0
@@ -32,10 +34,11 @@ class Dec:
         return v
 class Ctx:
     def __init__(s):
-        s.zero = [16384]; s.sign = [16384]; s.unary = [[16384] for _ in range(14)]; s.prefix = [[16384] for _ in range(20)]
-def residual(d, c):
+        s.zero = [16384, 0]; s.sign = [[16384, 0] for _ in range(3)]
+        s.unary = [[16384, 0] for _ in range(14)]; s.prefix = [[16384, 0] for _ in range(20)]
+def residual(d, c, sc):
     if d.bit(c.zero): return 0
-    neg = d.bit(c.sign)
+    neg = d.bit(c.sign[sc])
     m = 0
     while m < 14 and d.bit(c.unary[m]): m += 1
     if m == 14:
@@ -47,11 +50,11 @@ def residual(d, c):
         m = e + 14
         if m + 1 > 2**31 - 1: raise ValueError("corrupt")
     return -(m + 1) if neg else m + 1
-data = bytes.fromhex("8432260185ed677b0d6746c5c4e6d1e2b24a88bcd1ca3d3509b054fffb2ecf636580104bfffea8bf7bd5d10556")
+data = bytes.fromhex("8355d7efa56e592f363acd79718bd2d68f0bfaa987248bff6d2c431ad629d11d18fcf3e4a494d7")
 values = [0, 1, -1, 2, -3, 0, 0, 5, 14, 15, -16, 100, -1000, 70000, 2**31-1, -(2**31-1), 0, 1, 1, 1]
-d = Dec(data); ctx = [Ctx(), Ctx()]; flag = [16384]
+d = Dec(data); ctx = [Ctx(), Ctx()]; flag = [16384, 0]
 for i, v in enumerate(values):
-    got = residual(d, ctx[i % 2]); assert got == v, (i, got, v)
+    got = residual(d, ctx[i % 2], i % 3); assert got == v, (i, got, v)
     if i % 5 == 4: assert d.bit(flag) == (1 if i % 3 == 0 else 0)
 assert d.direct(10) == 0x2A5
 assert not d.bad and d.pad <= 4 and d.code < d.range and d.pos == len(data), (d.bad, d.pad)

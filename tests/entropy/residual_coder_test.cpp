@@ -305,7 +305,7 @@ TEST(ResidualCoder, GoldenBytes) {
   BitModel flag;
   int i = 0;
   for (int32_t x : values) {
-    coder.encode(enc, x, i % 2);
+    coder.encode(enc, x, i % 2, i % 3);
     if (i % 5 == 4) enc.encode_bit(flag, i % 3 == 0);
     ++i;
   }
@@ -317,14 +317,14 @@ TEST(ResidualCoder, GoldenBytes) {
     std::snprintf(buf, sizeof buf, "%02x", b);
     hex += buf;
   }
-  EXPECT_EQ(hex, "8432260185ed677b0d6746c5c4e6d1e2b24a88bcd1ca3d3509b054fffb2ecf636580104bfffea8bf7bd5d10556");
+  EXPECT_EQ(hex, "8355d7efa56e592f363acd79718bd2d68f0bfaa987248bff6d2c431ad629d11d18fcf3e4a494d7");
 
   RangeDecoder dec(bytes.data(), bytes.size());
   ResidualCoder dcoder(2);
   BitModel dflag;
   i = 0;
   for (int32_t x : values) {
-    EXPECT_EQ(dcoder.decode(dec, i % 2), x);
+    EXPECT_EQ(dcoder.decode(dec, i % 2, i % 3), x);
     if (i % 5 == 4) {
       EXPECT_EQ(dec.decode_bit(dflag), i % 3 == 0);
     }
