@@ -47,29 +47,39 @@ struct FrameRefs {
   FrameData future;
 };
 
-// Activity class of a vertex: from the mean residual magnitude (|rx|+|ry|+|rz|) of its
-// neighbourhood in this frame, all of which is already coded. Returns kMagnitudeClasses for an
-// empty neighbourhood.
-inline int magnitude_class(const uint32_t* magnitude, Neighbourhood n) {
-  if (n.count == 0) return kMagnitudeClasses;
+// The entropy contexts a vertex takes from its neighbourhood in this frame (all already coded).
+struct NeighbourhoodContext {
+  // Activity class: from the mean residual magnitude (|rx|+|ry|+|rz|) of the neighbourhood;
+  // kMagnitudeClasses for an empty neighbourhood.
+  int magnitude_class;
+  // Per axis, the sign context (0..kSignContexts-1): the vote of the signs of the neighbours'
+  // residuals on that axis. Neighbouring prediction errors share their sign (a region's motion is
+  // under- or overshot as a whole): 1% of Cow's stream.
+  int sign[3];
+};
+
+// One pass over the neighbourhood for both contexts (the decoder's hot path).
+inline NeighbourhoodContext neighbourhood_context(const uint32_t* magnitude, const int8_t* signs, Neighbourhood n) {
+  NeighbourhoodContext c{kMagnitudeClasses, {0, 0, 0}};
+  if (n.count == 0) return c;
   uint64_t sum = 0;
-  for (uint32_t i = 0; i < n.count; ++i) sum += magnitude[n.vertices[i]];
+  int vote[3] = {0, 0, 0};
+  for (uint32_t i = 0; i < n.count; ++i) {
+    const uint32_t u = n.vertices[i];
+    sum += magnitude[u];
+    const int8_t* s = signs + size_t(u) * 3;
+    vote[0] += s[0];
+    vote[1] += s[1];
+    vote[2] += s[2];
+  }
+  for (int a = 0; a < 3; ++a) c.sign[a] = int(vote[a] > 0) + 2 * int(vote[a] < 0);  // 0 tie, 1 +, 2 -
   uint64_t mean2 = (2 * sum) / n.count;  // twice the mean, so that a mean of 0.5 is class 1
-  int c = 0;
-  while (mean2 && c < kMagnitudeClasses - 1) {
+  c.magnitude_class = 0;
+  while (mean2 && c.magnitude_class < kMagnitudeClasses - 1) {
     mean2 >>= 1;
-    ++c;
+    ++c.magnitude_class;
   }
   return c;
-}
-
-// Sign context of a residual (0..kSignContexts-1): the vote of the signs of the neighbourhood's
-// residuals on the same axis in this frame (all already coded). Neighbouring prediction errors
-// share their sign (a region's motion is under- or overshot as a whole): 1% of Cow's stream.
-inline int sign_context(const int8_t* signs, Neighbourhood n, int axis) {
-  int vote = 0;
-  for (uint32_t i = 0; i < n.count; ++i) vote += signs[size_t(n.vertices[i]) * 3 + size_t(axis)];
-  return vote > 0 ? 1 : vote < 0 ? 2 : 0;
 }
 
 inline void predict(int mode, const FrameRefs& f, uint32_t v, Neighbourhood n, int32_t out[3]) {
@@ -93,13 +103,14 @@ void code_layer(const Layers& layers, uint32_t layer, int mode, const FrameRefs&
     const Neighbourhood n{layers.neighbours_begin(v), layers.neighbour_count(v)};
     int32_t prediction[3];
     predict(mode, f, v, n, prediction);
-    const int ctx = magnitude_class(magnitude, n) * (1 + 2 * kAxisClasses);
+    const NeighbourhoodContext nc = neighbourhood_context(magnitude, signs, n);
+    const int ctx = nc.magnitude_class * (1 + 2 * kAxisClasses);
     int32_t* p = f.cur + size_t(v) * 3;
     uint32_t m = 0;
     for (int a = 0; a < 3; ++a) {
       // x: context 0; y, z: 1 + 2 * class of (|residuals so far| ) + (a - 1)
       const int axis_ctx = a == 0 ? 0 : 1 + 2 * int(m < uint32_t(kAxisClasses) ? m : uint32_t(kAxisClasses - 1)) + (a - 1);
-      const int32_t r = io.code(layer, ctx + axis_ctx, sign_context(signs, n, a), size_t(v) * 3 + size_t(a), prediction[a], p[a]);
+      const int32_t r = io.code(layer, ctx + axis_ctx, nc.sign[a], size_t(v) * 3 + size_t(a), prediction[a], p[a]);
       signs[size_t(v) * 3 + size_t(a)] = int8_t((r > 0) - (r < 0));
       const uint32_t ar = r < 0 ? uint32_t(0) - uint32_t(r) : uint32_t(r);
       m = (m + ar < m) ? 0xFFFFFFFFu : m + ar;  // saturate: corrupt input must not wrap
