@@ -30,7 +30,7 @@ std::vector<uint8_t> level_steps_for(uint32_t group_size, bool rdo) {
   uint32_t deepest = 0;
   while ((uint32_t(1) << deepest) < group_size) ++deepest;
   std::vector<uint8_t> steps(deepest + 1, uint8_t(kGridPerBound));
-  if (deepest >= 1) steps[deepest] = uint8_t(kGridPerBound * 3 / 2);
+  if (deepest >= 1) steps[deepest] = uint8_t(kGridPerBound * 5 / 4);
   if (deepest >= 2) steps[deepest - 1] = uint8_t(kGridPerBound * 5 / 4);
   return steps;
 }

@@ -27,8 +27,9 @@ constexpr int kGridPerBound = 4;
 // Without RDO every level rounds to the nearest point of a step-d lattice (2 * kGridPerBound
 // grid units: error <= d/2). With RDO the step is d/2 and the encoder may take the lattice point
 // one step nearer the prediction while it stays within d/2; the two deepest B levels (the frames
-// no other frame, or only the deepest, predicts from) use 5/4 and 3/2 of that step (cascading,
-// as video codecs do: their errors do not propagate).
+// no other frame, or only the deepest, predicts from) use 5/4 of that step (cascading, as video
+// codecs do: their errors do not propagate; on Cow, Chicken at KG 0.15 and 0.02 this measured
+// 0.2-0.5% smaller than 5/4 and 3/2, and 0.5-1% smaller than no cascading).
 std::vector<uint8_t> level_steps_for(uint32_t group_size, bool rdo);
 
 // Step for "bits" of precision: the frame-0 bounding-box diagonal / 2^bits (the authors'

@@ -97,8 +97,8 @@ TEST(Codec, PlainRoundingAndRdoBothKeepTheBound) {
   for (double lambda : {0.05, 0.1, 0.5, 5.0}) {
     o.rdo_lambda = lambda;
     Stream rdo = encode_sequence(s, layers, o);
-    // RDO: step d/2 at the anchors and shallow B levels, 5d/8 and 3d/4 at the two deepest (G = 16).
-    EXPECT_EQ(rdo.header.level_steps, (std::vector<uint8_t>{4, 4, 4, 5, 6}));
+    // RDO: step d/2 at the anchors and shallow B levels, 5d/8 at the two deepest (G = 16).
+    EXPECT_EQ(rdo.header.level_steps, (std::vector<uint8_t>{4, 4, 4, 5, 5}));
     EXPECT_EQ(rdo.header.error_bound, step_for_bits(s, 9) / 2);
     expect_within_half_step(s, decode_sequence(rdo, layers, 5), step_for_bits(s, 9));
   }
@@ -124,9 +124,9 @@ TEST(Codec, AbsoluteStepIsHonoured) {
 
 TEST(Quantizer, LevelStepsCascadeOnlyInTheDeepestBLevels) {
   EXPECT_EQ(level_steps_for(1, true), (std::vector<uint8_t>{4}));  // I P P: no B frames
-  EXPECT_EQ(level_steps_for(2, true), (std::vector<uint8_t>{4, 6}));
-  EXPECT_EQ(level_steps_for(4, true), (std::vector<uint8_t>{4, 5, 6}));
-  EXPECT_EQ(level_steps_for(16, true), (std::vector<uint8_t>{4, 4, 4, 5, 6}));
+  EXPECT_EQ(level_steps_for(2, true), (std::vector<uint8_t>{4, 5}));
+  EXPECT_EQ(level_steps_for(4, true), (std::vector<uint8_t>{4, 5, 5}));
+  EXPECT_EQ(level_steps_for(16, true), (std::vector<uint8_t>{4, 4, 4, 5, 5}));
   EXPECT_EQ(level_steps_for(1024, true).size(), 11u);
   EXPECT_EQ(level_steps_for(16, false), (std::vector<uint8_t>{8}));
 }
@@ -152,7 +152,8 @@ TEST(StreamHeader, LevelStepsBoundAndCopiesRoundTripAndAreChecked) {
     change(h);
     return [h] { check_header(h); };
   };
-  EXPECT_THROW(refused([](StreamHeader& h) { h.error_bound = h.step * 2.9; })(), Error);  // below 6 * step / 2
+  EXPECT_THROW(refused([](StreamHeader& h) { h.error_bound = h.step * 2.4; })(), Error);  // below 5 * step / 2
+  EXPECT_NO_THROW(refused([](StreamHeader& h) { h.error_bound = h.step * 2.5; })());
   EXPECT_THROW(refused([](StreamHeader& h) { h.level_steps.assign(17, 4); })(), Error);
   EXPECT_THROW(refused([](StreamHeader& h) { h.level_steps = {4, 0}; })(), Error);
   EXPECT_THROW(refused([](StreamHeader& h) { h.copies.push_back({h.vertex_count, 0}); })(), Error);
