@@ -24,9 +24,9 @@ struct DecoderIo {
   std::vector<LayerDecoder>& layers;
   int32_t step;  // residual step of the frame's temporal level, grid units
 
-  int32_t code(uint32_t layer, int ctx, int sign_ctx, size_t, int32_t prediction, int32_t& value) {
+  int32_t code(uint32_t layer, int ctx, size_t, int32_t prediction, int32_t& value) {
     LayerDecoder& d = layers[layer];
-    const int32_t r = d.residuals.decode(d.rc, ctx, sign_ctx);
+    const int32_t r = d.residuals.decode(d.rc, ctx);
     int64_t v = int64_t(prediction) + int64_t(step) * r;
     if (v > kGridLimit || v < -int64_t(kGridLimit)) {  // only a corrupt stream gets here
       d.rc.mark_corrupt();
@@ -59,7 +59,6 @@ struct SequenceDecoder::State {
   std::vector<uint32_t> live;        // frames held in slots
   std::vector<LayerDecoder> decoders;
   std::vector<uint32_t> magnitude;
-  std::vector<int8_t> signs;  // per vertex and axis: sign of the last coded residual
   size_t next_coded = 0;
   size_t peak_bytes = 0;
   uint32_t next_display = 0;
@@ -98,7 +97,7 @@ struct SequenceDecoder::State {
     };
     FrameRefs f{slots[size_t(slot)].data(), memo ? &slot_local[size_t(slot)] : nullptr, data(cf.past), data(cf.future)};
     DecoderIo io{decoders, header.level_step(cf.level)};
-    code_frame(*layers, header.predictor, cf, f, max_layer, magnitude.data(), signs.data(), io);
+    code_frame(*layers, header.predictor, cf, f, max_layer, magnitude.data(), io);
     for (uint32_t l = 0; l < max_layer; ++l)
       if (decoders[l].rc.overrun())
         throw Error("stream corrupt or truncated: layer " + std::to_string(l + 1) + " chunk ends early or holds invalid data (frame " +
@@ -117,7 +116,7 @@ struct SequenceDecoder::State {
 
   size_t working_bytes() const {
     size_t b = order.capacity() * sizeof(CodedFrame) + last_use.capacity() * 4 + slot_of.capacity() * 4 +
-               emitted.capacity() + magnitude.capacity() * 4 + signs.capacity() + decoders.capacity() * sizeof(LayerDecoder);
+               emitted.capacity() + magnitude.capacity() * 4 + decoders.capacity() * sizeof(LayerDecoder);
     for (const auto& s : slots) b += s.capacity() * sizeof(int32_t);
     for (const auto& c : slot_local) b += c.bytes();
     for (const auto& d : decoders) b += size_t(d.residuals.contexts()) * ResidualCoder::kModelsPerSet * sizeof(BitModel);
@@ -178,7 +177,6 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
   s.slot_of.assign(header.frame_count, -1);
   s.emitted.assign(header.frame_count, 0);
   s.magnitude.assign(header.vertex_count, 0);
-  s.signs.assign(size_t(header.vertex_count) * 3, 0);
 }
 
 SequenceDecoder::~SequenceDecoder() = default;

@@ -37,7 +37,7 @@ struct EncoderIo {
   double bound = 0.5;
   double lambda = 0;
 
-  int32_t code(uint32_t layer, int ctx, int sign_ctx, size_t index, int32_t prediction, int32_t& value) {
+  int32_t code(uint32_t layer, int ctx, size_t index, int32_t prediction, int32_t& value) {
     LayerEncoder& e = layers[layer];
     // The reconstruction is prediction + step * r: r is the nearest lattice point to the original
     // (within step/2 <= bound). With RDO the point one step nearer the prediction may be taken when
@@ -48,19 +48,19 @@ struct EncoderIo {
     if (lambda > 0 && r != 0) {
       const int32_t nearer = r > 0 ? r - 1 : r + 1;
       const double e0 = offset - double(r) * step, e1 = offset - double(nearer) * step;
-      const double r0 = e.residuals.cost_bits_q8(r, ctx, sign_ctx), r1 = e.residuals.cost_bits_q8(nearer, ctx, sign_ctx);
+      const double r0 = e.residuals.cost_bits_q8(r, ctx), r1 = e.residuals.cost_bits_q8(nearer, ctx);
       if (std::fabs(e1) <= bound && e1 * e1 + lambda * r1 * (1.0 / 256) < e0 * e0 + lambda * r0 * (1.0 / 256)) r = nearer;
     }
     const int64_t v = int64_t(prediction) + int64_t(step) * r;
     require(v >= -int64_t(kGridLimit) && v <= int64_t(kGridLimit), "quantization step too small for the extent of the mesh (grid limit 2^30)");
     value = int32_t(v);
-    e.residuals.encode(e.rc, r, ctx, sign_ctx);
+    e.residuals.encode(e.rc, r, ctx);
     return r;
   }
   // value - prediction in grid units; the predictor choice costs the residual it would code.
-  uint32_t cost(uint32_t layer, int ctx, int sign_ctx, int32_t offset) {
+  uint32_t cost(uint32_t layer, int ctx, int32_t offset) {
     const int32_t r = offset >= 0 ? (offset + step / 2) / step : -((step / 2 - offset) / step);
-    return layers[layer].residuals.cost_bits_q8(r, ctx, sign_ctx);
+    return layers[layer].residuals.cost_bits_q8(r, ctx);
   }
   template <class Cost>
   int choose(uint32_t layer, Cost cost_of) {
@@ -128,7 +128,6 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
   std::vector<LayerEncoder> enc(h.layer_count);
   EncoderIo io{enc};
   std::vector<uint32_t> magnitude(h.vertex_count, 0);
-  std::vector<int8_t> signs(size_t(h.vertex_count) * 3, 0);
   // Local-frame memos of the frames still referenced, freed after their last use.
   std::map<uint32_t, LocalFrameCache> local;
   std::map<uint32_t, size_t> last_use;
@@ -155,7 +154,7 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
     // Frames no other frame predicts from (the finest B level) can afford coarser
     // decisions: their errors do not propagate.
     io.lambda = (last_use[cf.frame] == i ? lambda * kLeafLambdaFactor : lambda) * (kGridPerBound * kGridPerBound);
-    code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), signs.data(), io);
+    code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), io);
     for (int32_t used : {int32_t(cf.frame), cf.past, cf.future})
       if (used >= 0 && last_use[uint32_t(used)] == i) local.erase(uint32_t(used));
   }

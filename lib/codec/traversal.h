@@ -4,7 +4,7 @@
 // reads a residual and forms the position. So the two cannot drift apart.
 //
 // Io must provide:
-//   int32_t code(uint32_t layer, int ctx, int sign_ctx, size_t index, int32_t prediction, int32_t& value);
+//   int32_t code(uint32_t layer, int ctx, size_t index, int32_t prediction, int32_t& value);
 //       (index = 3 * vertex + axis within the frame)
 //       encoder: residual = value - prediction (it may first move value, see encoder.cpp),
 //                write it, return it;
@@ -13,7 +13,7 @@
 //       the predictor (kPredictLinear or kPredictPatch) of a layer > 1 in adaptive mode;
 //       encoder: evaluate cost(mode) (bits in 1/256) for both, pick the smaller, write it;
 //       decoder: read it.
-//   uint32_t cost(uint32_t layer, int ctx, int sign_ctx, int32_t residual);   (encoders only)
+//   uint32_t cost(uint32_t layer, int ctx, int32_t residual);   (encoders only)
 //       the cost of a residual in 1/256 bits with the current models, without adapting them.
 #pragma once
 
@@ -47,37 +47,18 @@ struct FrameRefs {
   FrameData future;
 };
 
-// The entropy contexts a vertex takes from its neighbourhood in this frame (all already coded).
-struct NeighbourhoodContext {
-  // Activity class: from the mean residual magnitude (|rx|+|ry|+|rz|) of the neighbourhood;
-  // kMagnitudeClasses for an empty neighbourhood.
-  int magnitude_class;
-  // Per axis, the sign context (0..kSignContexts-1): the vote of the signs of the neighbours'
-  // residuals on that axis. Neighbouring prediction errors share their sign (a region's motion is
-  // under- or overshot as a whole): 1% of Cow's stream.
-  int sign[3];
-};
-
-// One pass over the neighbourhood for both contexts (the decoder's hot path).
-inline NeighbourhoodContext neighbourhood_context(const uint32_t* magnitude, const int8_t* signs, Neighbourhood n) {
-  NeighbourhoodContext c{kMagnitudeClasses, {0, 0, 0}};
-  if (n.count == 0) return c;
+// Activity class of a vertex: from the mean residual magnitude (|rx|+|ry|+|rz|) of its
+// neighbourhood in this frame, all of which is already coded. Returns kMagnitudeClasses for an
+// empty neighbourhood.
+inline int magnitude_class(const uint32_t* magnitude, Neighbourhood n) {
+  if (n.count == 0) return kMagnitudeClasses;
   uint64_t sum = 0;
-  int vote[3] = {0, 0, 0};
-  for (uint32_t i = 0; i < n.count; ++i) {
-    const uint32_t u = n.vertices[i];
-    sum += magnitude[u];
-    const int8_t* s = signs + size_t(u) * 3;
-    vote[0] += s[0];
-    vote[1] += s[1];
-    vote[2] += s[2];
-  }
-  for (int a = 0; a < 3; ++a) c.sign[a] = int(vote[a] > 0) + 2 * int(vote[a] < 0);  // 0 tie, 1 +, 2 -
+  for (uint32_t i = 0; i < n.count; ++i) sum += magnitude[n.vertices[i]];
   uint64_t mean2 = (2 * sum) / n.count;  // twice the mean, so that a mean of 0.5 is class 1
-  c.magnitude_class = 0;
-  while (mean2 && c.magnitude_class < kMagnitudeClasses - 1) {
+  int c = 0;
+  while (mean2 && c < kMagnitudeClasses - 1) {
     mean2 >>= 1;
-    ++c.magnitude_class;
+    ++c;
   }
   return c;
 }
@@ -93,25 +74,21 @@ inline void predict(int mode, const FrameRefs& f, uint32_t v, Neighbourhood n, i
   return predict_linear(f.cur, f.past.grid, v, n, out);
 }
 
-// Codes the vertices of one layer of one frame with predictor `mode`. magnitude[v] and
-// signs[3v + axis] (-1, 0, 1) receive the residual magnitude and signs of every coded vertex (the
-// contexts of later vertices).
+// Codes the vertices of one layer of one frame with predictor `mode`. magnitude[v] receives the
+// residual magnitude of every coded vertex (the context of later vertices).
 template <class Io>
-void code_layer(const Layers& layers, uint32_t layer, int mode, const FrameRefs& f, uint32_t* magnitude, int8_t* signs,
-                Io& io) {
+void code_layer(const Layers& layers, uint32_t layer, int mode, const FrameRefs& f, uint32_t* magnitude, Io& io) {
   for (uint32_t v : layers.vertices[layer]) {
     const Neighbourhood n{layers.neighbours_begin(v), layers.neighbour_count(v)};
     int32_t prediction[3];
     predict(mode, f, v, n, prediction);
-    const NeighbourhoodContext nc = neighbourhood_context(magnitude, signs, n);
-    const int ctx = nc.magnitude_class * (1 + 2 * kAxisClasses);
+    const int ctx = magnitude_class(magnitude, n) * (1 + 2 * kAxisClasses);
     int32_t* p = f.cur + size_t(v) * 3;
     uint32_t m = 0;
     for (int a = 0; a < 3; ++a) {
       // x: context 0; y, z: 1 + 2 * class of (|residuals so far| ) + (a - 1)
       const int axis_ctx = a == 0 ? 0 : 1 + 2 * int(m < uint32_t(kAxisClasses) ? m : uint32_t(kAxisClasses - 1)) + (a - 1);
-      const int32_t r = io.code(layer, ctx + axis_ctx, nc.sign[a], size_t(v) * 3 + size_t(a), prediction[a], p[a]);
-      signs[size_t(v) * 3 + size_t(a)] = int8_t((r > 0) - (r < 0));
+      const int32_t r = io.code(layer, ctx + axis_ctx, size_t(v) * 3 + size_t(a), prediction[a], p[a]);
       const uint32_t ar = r < 0 ? uint32_t(0) - uint32_t(r) : uint32_t(r);
       m = (m + ar < m) ? 0xFFFFFFFFu : m + ar;  // saturate: corrupt input must not wrap
     }
@@ -124,9 +101,9 @@ template <class Io>
 struct CostIo {
   Io& io;
   uint64_t total = 0;
-  int32_t code(uint32_t layer, int ctx, int sign_ctx, size_t, int32_t prediction, int32_t& value) {
+  int32_t code(uint32_t layer, int ctx, size_t, int32_t prediction, int32_t& value) {
     const int32_t r = value - prediction;
-    total += io.cost(layer, ctx, sign_ctx, r);
+    total += io.cost(layer, ctx, r);
     return r;
   }
 };
@@ -134,7 +111,7 @@ struct CostIo {
 // Codes layers 0..max_layer-1 of one frame.
 template <class Io>
 void code_frame(const Layers& layers, PredictorMode predictor, const CodedFrame& cf, const FrameRefs& f,
-                uint32_t max_layer, uint32_t* magnitude, int8_t* signs, Io& io) {
+                uint32_t max_layer, uint32_t* magnitude, Io& io) {
   for (uint32_t l = 0; l < max_layer; ++l) {
     int mode = kPredictLinear;
     if (cf.past < 0) {
@@ -147,12 +124,12 @@ void code_frame(const Layers& layers, PredictorMode predictor, const CodedFrame&
         // Generic lambda: only an encoder's choose() calls it, so only encoders need cost().
         mode = io.choose(l, [&](auto candidate) {
           CostIo<Io> cost{io};
-          code_layer(layers, l, int(candidate), f, magnitude, signs, cost);
+          code_layer(layers, l, int(candidate), f, magnitude, cost);
           return cost.total;
         });
       }
     }
-    code_layer(layers, l, mode, f, magnitude, signs, io);
+    code_layer(layers, l, mode, f, magnitude, io);
   }
 }
 

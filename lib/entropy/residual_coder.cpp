@@ -72,14 +72,13 @@ int golomb_length(uint32_t e_plus_one) {  // floor(log2(e_plus_one)), e_plus_one
 
 }  // namespace
 
-void ResidualCoder::encode(RangeEncoder& rc, int32_t value, int ctx, int sign_ctx) {
+void ResidualCoder::encode(RangeEncoder& rc, int32_t value, int ctx) {
   require(ctx >= 0 && size_t(ctx) < sets_.size(), "residual coder: context set out of range");
-  require(sign_ctx >= 0 && sign_ctx < kSignContexts, "residual coder: sign context out of range");
   require(value >= -kMaxResidual, "residual coder: INT32_MIN is not a codable residual");
   ContextSet& s = sets_[size_t(ctx)];
   rc.encode_bit(s.zero, value == 0);
   if (value == 0) return;
-  rc.encode_bit(s.sign[sign_ctx], value < 0);
+  rc.encode_bit(s.sign, value < 0);
   uint32_t m = magnitude_minus_one(value);
   for (uint32_t i = 0; i < uint32_t(kUnaryBins); ++i) {
     int more = m > i;
@@ -93,13 +92,12 @@ void ResidualCoder::encode(RangeEncoder& rc, int32_t value, int ctx, int sign_ct
   rc.encode_direct(e1 - (uint32_t(1) << n), n);
 }
 
-uint32_t ResidualCoder::cost_bits_q8(int32_t value, int ctx, int sign_ctx) const {
+uint32_t ResidualCoder::cost_bits_q8(int32_t value, int ctx) const {
   require(ctx >= 0 && size_t(ctx) < sets_.size(), "residual coder: context set out of range");
-  require(sign_ctx >= 0 && sign_ctx < kSignContexts, "residual coder: sign context out of range");
   require(value >= -kMaxResidual, "residual coder: INT32_MIN is not a codable residual");
   const ContextSet& s = sets_[size_t(ctx)];
   if (value == 0) return bit_cost_q8(s.zero, 1);
-  uint32_t cost = bit_cost_q8(s.zero, 0) + bit_cost_q8(s.sign[sign_ctx], value < 0);
+  uint32_t cost = bit_cost_q8(s.zero, 0) + bit_cost_q8(s.sign, value < 0);
   uint32_t m = magnitude_minus_one(value);
   for (uint32_t i = 0; i < uint32_t(kUnaryBins); ++i) {
     int more = m > i;

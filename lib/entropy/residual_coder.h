@@ -2,8 +2,7 @@
 //
 // Binarization of a value r (|r| <= 2^31 - 1), per context set c chosen by the caller:
 //   zero flag                     (adaptive, model zero[c]): 1 if r == 0
-//   sign                          (adaptive, model sign[c][s]): 1 if r < 0, s in 0..2 a sign
-//                                 context the caller derives from already coded residuals
+//   sign                          (adaptive, model sign[c]): 1 if r < 0
 //   m = |r| - 1 as truncated unary over kUnaryBins bins: bin i (model unary[c][i]) is 1 if m > i
 //   if m >= kUnaryBins: e = m - kUnaryBins as Exp-Golomb k=0: n = floor(log2(e + 1)) coded in
 //     unary with adaptive models prefix[c][min(i, kPrefixModels - 1)], then the n low bits of
@@ -25,8 +24,6 @@ namespace strata {
 // Format constants (see the spec for the measurements behind them).
 constexpr int kUnaryBins = 14;
 constexpr int kPrefixModels = 20;
-// Sign contexts: the codec's neighbourhood sign vote (none / positive / negative).
-constexpr int kSignContexts = 3;
 // Exp-Golomb length n never exceeds this for |r| <= 2^31 - 1; a decoder seeing more is corrupt.
 constexpr int kMaxGolombLength = 30;
 constexpr int32_t kMaxResidual = 2147483647;  // |r| <= 2^31 - 1; INT32_MIN is not codable
@@ -39,21 +36,19 @@ class ResidualCoder {
   int contexts() const { return int(sets_.size()); }
 
   // Models per context set (for memory accounting).
-  static constexpr int kModelsPerSet = 1 + kSignContexts + kUnaryBins + kPrefixModels;
+  static constexpr int kModelsPerSet = 2 + kUnaryBins + kPrefixModels;
 
-  // Codes value with context set ctx and sign context sign_ctx. Throws Error if ctx or sign_ctx is
-  // out of range or value == INT32_MIN.
-  void encode(RangeEncoder& rc, int32_t value, int ctx, int sign_ctx = 0);
+  // Codes value with context set ctx. Throws Error if ctx is out of range or value == INT32_MIN.
+  void encode(RangeEncoder& rc, int32_t value, int ctx);
 
-  // Decodes a value with context set ctx (0 <= ctx < contexts(), 0 <= sign_ctx < kSignContexts;
-  // not checked in release builds, the caller derives both from its own state). On a value that
-  // cannot be a residual it calls rc.mark_corrupt() and returns 0, so garbage input yields bounded
-  // garbage, never UB.
-  int32_t decode(RangeDecoder& rc, int ctx, int sign_ctx = 0);
+  // Decodes a value with context set ctx (0 <= ctx < contexts(); not checked in release builds,
+  // the caller derives ctx from its own state). On a value that cannot be a residual it calls
+  // rc.mark_corrupt() and returns 0, so garbage input yields bounded garbage, never UB.
+  int32_t decode(RangeDecoder& rc, int ctx);
 
   // Approximate cost of coding value in context ctx now, in 1/256 bits, from the current
   // probabilities; does not adapt anything. Same preconditions as encode().
-  uint32_t cost_bits_q8(int32_t value, int ctx, int sign_ctx = 0) const;
+  uint32_t cost_bits_q8(int32_t value, int ctx) const;
 
   // Returns every context set to its initial state.
   void reset();
@@ -61,21 +56,21 @@ class ResidualCoder {
  private:
   struct ContextSet {
     BitModel zero;
-    BitModel sign[kSignContexts];
+    BitModel sign;
     BitModel unary[kUnaryBins];
     BitModel prefix[kPrefixModels];
   };
   std::vector<ContextSet> sets_;
 
-  static int32_t decode_in(RangeDecoder& rc, ContextSet& s, int sign_ctx);
+  static int32_t decode_in(RangeDecoder& rc, ContextSet& s);
 };
 
 // Cost in 1/256 bits of coding `bit` with model m (no adaptation). Exact to about 1/256 bit.
 uint32_t bit_cost_q8(const BitModel& m, int bit);
 
-inline int32_t ResidualCoder::decode_in(RangeDecoder& rc, ContextSet& s, int sign_ctx) {
+inline int32_t ResidualCoder::decode_in(RangeDecoder& rc, ContextSet& s) {
   if (rc.decode_bit(s.zero)) return 0;
-  int negative = rc.decode_bit(s.sign[sign_ctx]);
+  int negative = rc.decode_bit(s.sign);
   uint32_t m = 0;
   while (m < uint32_t(kUnaryBins) && rc.decode_bit(s.unary[m])) ++m;
   if (m == uint32_t(kUnaryBins)) {
@@ -98,11 +93,11 @@ inline int32_t ResidualCoder::decode_in(RangeDecoder& rc, ContextSet& s, int sig
   return negative ? -magnitude : magnitude;
 }
 
-inline int32_t ResidualCoder::decode(RangeDecoder& rc, int ctx, int sign_ctx) {
+inline int32_t ResidualCoder::decode(RangeDecoder& rc, int ctx) {
   // Work on a local copy: its state then lives in registers for the whole residual instead of
   // going through memory at every binary decision, even when rc itself sits in memory.
   RangeDecoder local = rc;
-  int32_t value = decode_in(local, sets_[size_t(ctx)], sign_ctx);
+  int32_t value = decode_in(local, sets_[size_t(ctx)]);
   rc = local;
   return value;
 }

@@ -34,11 +34,11 @@ class Dec:
         return v
 class Ctx:
     def __init__(s):
-        s.zero = [16384, 0]; s.sign = [[16384, 0] for _ in range(3)]
+        s.zero = [16384, 0]; s.sign = [16384, 0]
         s.unary = [[16384, 0] for _ in range(14)]; s.prefix = [[16384, 0] for _ in range(20)]
-def residual(d, c, sc):
+def residual(d, c):
     if d.bit(c.zero): return 0
-    neg = d.bit(c.sign[sc])
+    neg = d.bit(c.sign)
     m = 0
     while m < 14 and d.bit(c.unary[m]): m += 1
     if m == 14:
@@ -50,11 +50,11 @@ def residual(d, c, sc):
         m = e + 14
         if m + 1 > 2**31 - 1: raise ValueError("corrupt")
     return -(m + 1) if neg else m + 1
-data = bytes.fromhex("8355d7efa56e592f363acd79718bd2d68f0bfaa987248bff6d2c431ad629d11d18fcf3e4a494d7")
+data = bytes.fromhex("836b19b445d9d61f631b3f1904608301cd94eab3a08900bee1f40afdbcb37391703567ef277ee0")
 values = [0, 1, -1, 2, -3, 0, 0, 5, 14, 15, -16, 100, -1000, 70000, 2**31-1, -(2**31-1), 0, 1, 1, 1]
 d = Dec(data); ctx = [Ctx(), Ctx()]; flag = [16384, 0]
 for i, v in enumerate(values):
-    got = residual(d, ctx[i % 2], i % 3); assert got == v, (i, got, v)
+    got = residual(d, ctx[i % 2]); assert got == v, (i, got, v)
     if i % 5 == 4: assert d.bit(flag) == (1 if i % 3 == 0 else 0)
 assert d.direct(10) == 0x2A5
 assert not d.bad and d.pad <= 4 and d.code < d.range and d.pos == len(data), (d.bad, d.pad)

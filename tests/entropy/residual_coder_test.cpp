@@ -305,7 +305,7 @@ TEST(ResidualCoder, GoldenBytes) {
   BitModel flag;
   int i = 0;
   for (int32_t x : values) {
-    coder.encode(enc, x, i % 2, i % 3);
+    coder.encode(enc, x, i % 2);
     if (i % 5 == 4) enc.encode_bit(flag, i % 3 == 0);
     ++i;
   }
@@ -317,14 +317,14 @@ TEST(ResidualCoder, GoldenBytes) {
     std::snprintf(buf, sizeof buf, "%02x", b);
     hex += buf;
   }
-  EXPECT_EQ(hex, "8355d7efa56e592f363acd79718bd2d68f0bfaa987248bff6d2c431ad629d11d18fcf3e4a494d7");
+  EXPECT_EQ(hex, "836b19b445d9d61f631b3f1904608301cd94eab3a08900bee1f40afdbcb37391703567ef277ee0");
 
   RangeDecoder dec(bytes.data(), bytes.size());
   ResidualCoder dcoder(2);
   BitModel dflag;
   i = 0;
   for (int32_t x : values) {
-    EXPECT_EQ(dcoder.decode(dec, i % 2, i % 3), x);
+    EXPECT_EQ(dcoder.decode(dec, i % 2), x);
     if (i % 5 == 4) {
       EXPECT_EQ(dec.decode_bit(dflag), i % 3 == 0);
     }
