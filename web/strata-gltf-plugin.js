@@ -16,6 +16,9 @@
 // (header + layer bufferViews) over the Draco triangle list with the WebAssembly decoder - in a Web
 // Worker when the primitive is large - and writes frame 0 into POSITION and frame k - frame 0 into
 // morph target k-1. Everything else (materials, skins, the weights animation) is GLTFLoader's.
+// A primitive whose Draco mesh is coded with edgebreaker carries a vertex map (`dracoVertexMap`,
+// the glTF vertex of every Draco point): the plugin has GLTFLoader's KHR_draco extension decode
+// that attribute too and maps the points back to the glTF vertices before the geometry is built.
 //
 // Options:
 //   maxLayer        decode layers 1..maxLayer only (0 = all): a coarser preview on the LOD
@@ -77,7 +80,44 @@ export class StrataPlugin {
       // Without it a viewer would show zero positions: the spec makes it required.
       fail('STRATA_morph_compression is used but not in extensionsRequired');
     }
+    this.wrapDracoExtension();
     return null;
+  }
+
+  // GLTFLoader's KHR_draco extension, for primitives with a vertex map: the same decoding (its
+  // attribute names, types and normalization) with one more attribute, the map, requested from
+  // the DRACOLoader, and the points mapped back to glTF vertices (spec: "Vertex map").
+  wrapDracoExtension() {
+    const draco = this.parser.extensions[DRACO];
+    if (!draco || draco.strataVertexMap) return;
+    const decode = draco.decodePrimitive;
+    const json = this.parser.json;
+    draco.decodePrimitive = function (primitive, parser) {
+      const ext = primitive.extensions && primitive.extensions[EXTENSION_NAME];
+      if (!ext || ext.dracoVertexMap === undefined) return decode.call(this, primitive, parser);
+      const id = ext.dracoVertexMap;
+      if (!Number.isInteger(id) || id < 0) fail('dracoVertexMap must be a Draco attribute id');
+      const position = json.accessors && json.accessors[primitive.attributes.POSITION];
+      if (!position || !Number.isInteger(position.count)) fail('a primitive with a vertex map needs a POSITION accessor');
+      const loader = this.dracoLoader;
+      const mapped = {
+        decodeDracoFile(buffer, done, ids, types, colorSpace, reject) {
+          const withMap = { ...ids, _strata_vertex: id };
+          const typesWithMap = { ...types, _strata_vertex: 'Uint32Array' };
+          loader.decodeDracoFile(buffer, (geometry) => {
+            try {
+              mapPointsToVertices(geometry, position.count);
+            } catch (e) {
+              reject(e);
+              return;
+            }
+            done(geometry);
+          }, withMap, typesWithMap, colorSpace, reject);
+        },
+      };
+      return decode.call({ json: this.json, name: this.name, dracoLoader: mapped }, primitive, parser);
+    };
+    draco.strataVertexMap = true;
   }
 
   // The Draco bufferViews of compressed primitives, padded with zeros: Draco decoders up to 1.5.6
@@ -233,6 +273,53 @@ export class StrataPlugin {
     if (this.options.keepFrames) stats.frames = frames;
     this.stats.push(stats);
     if (this.options.onStats) this.options.onStats(stats);
+  }
+}
+
+// Draco points -> glTF vertices through the `_strata_vertex` attribute: triangles renumbered, each
+// attribute gathered (every point of a vertex must carry the same value), the map removed.
+function mapPointsToVertices(geometry, vertexCount) {
+  const map = geometry.attributes._strata_vertex;
+  if (!map || map.itemSize !== 1) fail('the Draco mesh has no vertex map attribute');
+  const points = map.count;
+  const pointVertex = map.array;
+  const covered = new Uint8Array(vertexCount);
+  for (let p = 0; p < points; ++p) {
+    const v = pointVertex[p];
+    if (v >= vertexCount) fail(`Draco point ${p} maps to vertex ${v}, but the primitive has ${vertexCount} vertices`);
+    covered[v] = 1;
+  }
+  const missing = covered.indexOf(0);
+  if (missing >= 0) fail(`no Draco point maps to vertex ${missing}`);
+  geometry.deleteAttribute('_strata_vertex');
+  for (const name of Object.keys(geometry.attributes)) {
+    const a = geometry.attributes[name];
+    const n = a.itemSize;
+    // Raw stored values (getComponent would denormalize): plain or interleaved layout.
+    const src = a.isInterleavedBufferAttribute ? a.data.array : a.array;
+    const stride = a.isInterleavedBufferAttribute ? a.data.stride : n;
+    const offset = a.isInterleavedBufferAttribute ? a.offset : 0;
+    const out = new src.constructor(vertexCount * n);
+    const set = new Uint8Array(vertexCount);
+    for (let p = 0; p < points; ++p) {
+      const v = pointVertex[p];
+      for (let c = 0; c < n; ++c) {
+        const value = src[p * stride + offset + c];
+        if (!set[v]) out[v * n + c] = value;
+        else if (!Object.is(out[v * n + c], value)) fail(`Draco points of vertex ${v} carry different ${name} values`);
+      }
+      set[v] = 1;
+    }
+    geometry.setAttribute(name, new BufferAttribute(out, n, a.normalized));
+  }
+  if (geometry.index) {
+    const index = geometry.index.array;
+    const out = new Uint32Array(index.length);
+    for (let i = 0; i < index.length; ++i) {
+      if (index[i] >= points) fail(`Draco index ${index[i]} out of range`);
+      out[i] = pointVertex[index[i]];
+    }
+    geometry.setIndex(new BufferAttribute(out, 1));
   }
 }
 

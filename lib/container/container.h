@@ -30,6 +30,9 @@ struct ContainerOptions {
   // > 0: ignore codec.step/bits and search, per compressed primitive, the coarsest step whose
   // KG error (metrics.h, percent) is at most this value, running the real encoder and decoder.
   double target_kg = 0;
+  // Code animated primitives' connectivity with Draco edgebreaker plus a vertex map where that
+  // gives the primitive back exactly and is smaller than sequential (spec: "Vertex order").
+  bool edgebreaker = true;
   // Also code primitives without morph targets with KHR_draco_mesh_compression.
   bool compress_static = true;
   // Store a weights animation output that is exactly one-hot (the mesh-sequence pattern: one
@@ -52,6 +55,8 @@ struct PrimitiveReport {
   double kg = 0;             // measured on the real decode
   double max_abs = 0;        // measured on the real decode
   uint64_t draco_bytes = 0;  // connectivity + static attributes
+  uint64_t draco_sequential_bytes = 0;  // what sequential coding needed (0: it failed)
+  bool edgebreaker = false;  // edgebreaker + vertex map (else sequential)
   uint64_t header_bytes = 0;
   std::vector<uint64_t> layer_bytes;
   int search_steps = 0;      // encoder runs of the target_kg search (0 without it)

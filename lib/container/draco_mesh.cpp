@@ -3,11 +3,17 @@
 // renumber vertices that touch in one frame and separate in another).
 //
 // Sequential encoding with compressed connectivity keeps the point order and the faces, so the
-// stream's vertex numbering is the glTF vertex numbering; the spec explains the measurement
-// behind that choice over edgebreaker.
+// stream's vertex numbering is the glTF vertex numbering. Edgebreaker reorders points and faces
+// and splits non-manifold vertices, so it carries the glTF vertex index of every point (the
+// vertex map) as its POSITION attribute: edgebreaker builds its connectivity from the POSITION
+// values, which makes it the glTF vertex connectivity exactly. The decoder (the glTF reader)
+// maps points back to vertices; the encoder decodes its own bytes the same way and keeps
+// edgebreaker only when that gives the primitive back exactly (spec: "Vertex order").
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
 
+#include <algorithm>
+#include <array>
 #include <cstring>
 #include <memory>
 
@@ -83,7 +89,19 @@ DracoMesh draco_encode(uint32_t vertex_count, const std::vector<uint32_t>& indic
       encoder.SetAttributeQuantization(type, a.quantization_bits);
   }
   if (options.edgebreaker) {
+    std::vector<uint32_t> identity(vertex_count);
+    for (uint32_t v = 0; v < vertex_count; ++v) identity[v] = v;
+    int id = add_attribute(mesh, draco::GeometryAttribute::POSITION, 1, draco::DT_UINT32, false,
+                           reinterpret_cast<const uint8_t*>(identity.data()), vertex_count);
+    out.vertex_map_id = int(mesh.attribute(id)->unique_id());
     encoder.SetEncodingMethod(draco::MESH_EDGEBREAKER_ENCODING);
+    // Draco's default predictions of normals (geometric normal) and texture coordinates (portable
+    // tex coords) use POSITION as geometry, which here is the map: they fail. Use schemes that do
+    // not need positions.
+    encoder.SetAttributePredictionScheme(draco::GeometryAttribute::NORMAL, draco::PREDICTION_DIFFERENCE);
+    encoder.SetAttributePredictionScheme(draco::GeometryAttribute::TEX_COORD, draco::MESH_PREDICTION_PARALLELOGRAM);
+    if (options.vertex_map_prediction != draco::PREDICTION_UNDEFINED)
+      encoder.SetAttributePredictionScheme(draco::GeometryAttribute::POSITION, options.vertex_map_prediction);
   } else {
     encoder.SetEncodingMethod(draco::MESH_SEQUENTIAL_ENCODING);
     encoder.options().SetGlobalBool("compress_connectivity", true);
@@ -97,15 +115,82 @@ DracoMesh draco_encode(uint32_t vertex_count, const std::vector<uint32_t>& indic
   return out;
 }
 
-std::vector<uint32_t> draco_decode_indices(const uint8_t* data, size_t size, uint32_t expected_points,
-                                           size_t expected_faces, const std::string& where) {
-  std::unique_ptr<draco::Mesh> mesh = gltf::decode_draco_mesh(data, size, 3 * uint64_t(expected_faces), where);
-  require(mesh->num_points() == expected_points, where + ": Draco decoded " + std::to_string(mesh->num_points()) +
-                                                     " points, expected " + std::to_string(expected_points));
-  std::vector<uint32_t> indices(size_t(mesh->num_faces()) * 3);
-  for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
-    for (int c = 0; c < 3; ++c) indices[size_t(f.value()) * 3 + size_t(c)] = mesh->face(f)[c].value();
-  return indices;
+namespace {
+
+// A triangle with its smallest index first, orientation kept.
+std::array<uint32_t, 3> canonical(const uint32_t* t) {
+  int first = t[0] <= t[1] && t[0] <= t[2] ? 0 : t[1] <= t[2] ? 1 : 2;
+  return {t[first], t[(first + 1) % 3], t[(first + 2) % 3]};
+}
+
+std::vector<std::array<uint32_t, 3>> sorted_triangles(const std::vector<uint32_t>& indices) {
+  std::vector<std::array<uint32_t, 3>> t(indices.size() / 3);
+  for (size_t f = 0; f < t.size(); ++f) t[f] = canonical(&indices[f * 3]);
+  std::sort(t.begin(), t.end());
+  return t;
+}
+
+// The glTF reader's view of Draco bytes coded with a vertex map, or an Error when it does not give
+// back the primitive exactly: every vertex, the same oriented triangles, every attribute's value.
+std::vector<uint32_t> check_edgebreaker(const DracoMesh& coded, uint32_t vertex_count, const std::vector<uint32_t>& indices,
+                                        const std::vector<DracoAttribute>& attributes, const std::string& where) {
+  std::unique_ptr<draco::Mesh> mesh = gltf::decode_draco_mesh(coded.bytes.data(), coded.bytes.size(), indices.size(), where);
+  std::vector<uint32_t> point_vertex = gltf::draco_point_vertices(*mesh, uint32_t(coded.vertex_map_id), vertex_count, where);
+  std::vector<uint32_t> decoded = gltf::draco_triangles(*mesh, point_vertex);
+  require(decoded.size() == indices.size() && sorted_triangles(decoded) == sorted_triangles(indices),
+          where + ": edgebreaker changed the triangles (degenerate or duplicate faces?)");
+  for (size_t i = 0; i < attributes.size(); ++i) {
+    const draco::PointAttribute* att = mesh->GetAttributeByUniqueId(coded.unique_ids[i]);
+    require(att != nullptr, where + ": attribute missing after Draco decoding");
+    std::vector<uint8_t> bytes = gltf::draco_attribute_bytes(*att, mesh->num_points(), attributes[i].component_type,
+                                                             attributes[i].components, where);
+    gltf::points_to_vertices(bytes, bytes.size() / mesh->num_points(), point_vertex, vertex_count, where);
+  }
+  return decoded;
+}
+
+}  // namespace
+
+DracoChoice draco_encode_animated(uint32_t vertex_count, const std::vector<uint32_t>& indices,
+                                  const std::vector<DracoAttribute>& attributes, bool allow_edgebreaker,
+                                  const std::string& where) {
+  DracoChoice best;
+  // Sequential: the reference and the fallback. Its decoding keeps points and faces.
+  std::string sequential_error;
+  try {
+    best.mesh = draco_encode(vertex_count, indices, attributes, {});
+    std::unique_ptr<draco::Mesh> mesh =
+        gltf::decode_draco_mesh(best.mesh.bytes.data(), best.mesh.bytes.size(), indices.size(), "Draco");
+    require(mesh->num_points() == vertex_count, "Draco decoded " + std::to_string(mesh->num_points()) +
+                                                    " points, expected " + std::to_string(vertex_count));
+    best.indices = gltf::draco_triangles(*mesh, {});
+    require(best.indices.size() == indices.size(), "Draco changed the number of indices");
+    best.sequential_bytes = best.mesh.bytes.size();
+  } catch (const Error& e) {
+    sequential_error = e.what();
+  }
+  // Edgebreaker with the vertex map, with the map's two best prediction schemes (measured: on cow
+  // constrained multi-parallelogram is smaller, on chicken parallelogram); the smallest exact
+  // coding wins.
+  if (allow_edgebreaker)
+    for (int prediction : {int(draco::MESH_PREDICTION_CONSTRAINED_MULTI_PARALLELOGRAM), int(draco::MESH_PREDICTION_PARALLELOGRAM)}) {
+      DracoOptions o;
+      o.edgebreaker = true;
+      o.vertex_map_prediction = prediction;
+      try {
+        DracoMesh coded = draco_encode(vertex_count, indices, attributes, o);
+        if (sequential_error.empty() && coded.bytes.size() >= best.mesh.bytes.size()) continue;
+        std::vector<uint32_t> decoded = check_edgebreaker(coded, vertex_count, indices, attributes, where);
+        best.mesh = std::move(coded);
+        best.indices = std::move(decoded);
+        best.edgebreaker = true;
+        sequential_error.clear();
+      } catch (const Error&) {
+        // Not exact (or Draco refused): sequential stays.
+      }
+    }
+  if (!sequential_error.empty()) throw Error(sequential_error);
+  return best;
 }
 
 }  // namespace strata::container::detail

@@ -196,14 +196,14 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 
   // Draco first: the stream is coded on the connectivity as Draco decodes it.
   std::vector<detail::DracoAttribute> attributes = static_attributes(input, in_prim, false, where);
-  detail::DracoMesh draco;
+  detail::DracoChoice choice;
   try {
-    draco = detail::draco_encode(V, original.indices, attributes, {});
+    choice = detail::draco_encode_animated(V, original.indices, attributes, options.edgebreaker, where);
   } catch (const Error& e) {
     throw Error(where + ": " + e.what());
   }
-  std::vector<uint32_t> indices = detail::draco_decode_indices(draco.bytes.data(), draco.bytes.size(), V, original.indices.size() / 3, where);
-  require(indices.size() == original.indices.size(), where + ": Draco changed the number of indices");
+  const detail::DracoMesh& draco = choice.mesh;
+  const std::vector<uint32_t>& indices = choice.indices;
 
   MeshSequence s = original;
   s.indices = indices;
@@ -236,6 +236,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   ext["frameOrder"] = frame_order_name(h.group_size);
   ext["groupSize"] = h.group_size;
   ext["keyframeInterval"] = h.keyframe_interval;
+  if (choice.edgebreaker) ext["dracoVertexMap"] = draco.vertex_map_id;
   prim["extensions"][kExtensionName] = ext;
 
   // POSITION: no data; the decoder fills it with frame 0 of the stream. Exact min/max of that.
@@ -278,6 +279,8 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   report.kg = e.metrics.kg;
   report.max_abs = e.metrics.max_abs;
   report.draco_bytes = draco.bytes.size();
+  report.draco_sequential_bytes = choice.sequential_bytes;
+  report.edgebreaker = choice.edgebreaker;
   report.header_bytes = header.size();
   report.layer_bytes = chunk_sizes;
 }

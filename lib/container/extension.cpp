@@ -50,6 +50,12 @@ ParsedExtension parse_extension(const gltf::Document& doc, const json& ext, cons
   check_informative(ext, "frameCount", p.header.frame_count, where);
   check_informative(ext, "vertexCount", p.header.vertex_count, where);
   check_informative(ext, "layerCount", p.header.layer_count, where);
+  if (ext.contains("dracoVertexMap")) {
+    // The glTF reader has already applied the map (gltf/draco.cpp); here it is only checked.
+    const json& m = ext["dracoVertexMap"];
+    require(m.is_number_integer() && m.get<int64_t>() >= 0, where + ".dracoVertexMap: must be a Draco attribute id");
+    p.vertex_map = true;
+  }
   return p;
 }
 

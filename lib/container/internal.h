@@ -26,21 +26,37 @@ struct DracoAttribute {
 };
 
 struct DracoOptions {
-  bool edgebreaker = false;  // sequential (keeps point order) unless set; see the spec
+  // Sequential (keeps point order and faces) unless set. Edgebreaker: the glTF vertex index of
+  // every point is stored as Draco's POSITION attribute (one uint32), coded with this prediction
+  // scheme (draco::PredictionSchemeMethod); see the spec's "Vertex order".
+  bool edgebreaker = false;
+  int vertex_map_prediction = -1;  // -1: Draco's default
 };
 
 struct DracoMesh {
   std::vector<uint8_t> bytes;
   std::vector<uint32_t> unique_ids;  // Draco unique id of each attribute, in input order
+  int vertex_map_id = -1;            // edgebreaker: unique id of the vertex map attribute
 };
 
 // Builds a draco::Mesh directly (no vertex merging) and encodes it. Throws Error on failure.
 DracoMesh draco_encode(uint32_t vertex_count, const std::vector<uint32_t>& indices,
                        const std::vector<DracoAttribute>& attributes, const DracoOptions& options);
 
-// The triangle list of Draco bytes as the decoder sees it, checking the point count.
-std::vector<uint32_t> draco_decode_indices(const uint8_t* data, size_t size, uint32_t expected_points,
-                                           size_t expected_faces, const std::string& where);
+// The Draco coding of an animated primitive's connectivity and static attributes: edgebreaker
+// with a vertex map when it gives back the primitive exactly (every vertex, the same oriented
+// triangles, one value per vertex for every attribute) and is smaller, else sequential.
+struct DracoChoice {
+  DracoMesh mesh;
+  bool edgebreaker = false;
+  // The triangle list as every decoder sees it (the glTF reader's decoding of mesh.bytes): in
+  // glTF vertex numbering; with edgebreaker the triangles' order and first corners may differ.
+  std::vector<uint32_t> indices;
+  uint64_t sequential_bytes = 0;  // size of the sequential coding (measured either way)
+};
+DracoChoice draco_encode_animated(uint32_t vertex_count, const std::vector<uint32_t>& indices,
+                                  const std::vector<DracoAttribute>& attributes, bool allow_edgebreaker,
+                                  const std::string& where);
 
 // The values of an accessor converted to its own component type (normalized integers re-encoded
 // exactly), tightly packed: what Draco needs and what a subset copy needs.
@@ -84,6 +100,7 @@ struct ParsedExtension {
   size_t header_size = 0;
   std::vector<ChunkView> chunks;  // layer_count chunks, coarse to fine
   std::vector<uint64_t> chunk_sizes;
+  bool vertex_map = false;  // edgebreaker Draco with dracoVertexMap (else sequential)
 };
 ParsedExtension parse_extension(const gltf::Document& doc, const json& extension, const std::string& where);
 

@@ -24,6 +24,14 @@ struct Document {
   std::string base_dir;
   // Compression extensions decoded (and removed) on read, e.g. "KHR_draco_mesh_compression".
   std::vector<std::string> decoded_extensions;
+  // Every KHR_draco_mesh_compression primitive decoded on read: where it was and how many bytes
+  // its Draco bufferView held (its indices and attributes now have plain bufferViews).
+  struct DracoPrimitive {
+    size_t mesh = 0, primitive = 0;
+    uint64_t bytes = 0;
+    bool vertex_map = false;  // points mapped to glTF vertices (STRATA_morph_compression edgebreaker)
+  };
+  std::vector<DracoPrimitive> draco_primitives;
 };
 
 // Reads a .glb or .gltf file (detected by the GLB magic, not by the file extension).

@@ -2,7 +2,10 @@
 // accessors are given ordinary bufferViews, so the rest of strata only sees plain glTF.
 //
 // Point order is Draco's decoded order, which for sequential encoding is the encoder's order; the
-// morph targets of such a primitive (stored uncompressed) are indexed in that order too.
+// morph targets of such a primitive (stored uncompressed) are indexed in that order too. A
+// STRATA_morph_compression primitive coded with edgebreaker names a Draco attribute holding the
+// glTF vertex of every point (`dracoVertexMap`): its accessors keep the glTF vertex count, and
+// the points are mapped back here, so every reader of the document sees glTF's numbering.
 #include <draco/compression/decode.h>
 
 #include <cstring>
@@ -32,13 +35,7 @@ std::unique_ptr<draco::Mesh> decode_draco_mesh(const uint8_t* data, size_t size,
   return mesh;
 }
 
-}  // namespace strata::gltf
-
-namespace strata::gltf::detail {
-
 namespace {
-
-const char* kName = "KHR_draco_mesh_compression";
 
 template <class T>
 std::vector<uint8_t> convert_attribute(const draco::PointAttribute& att, uint32_t points, int components,
@@ -64,7 +61,87 @@ bool same_type(draco::DataType d, int component_type) {
   }
 }
 
-void decode_primitive(Document& doc, json& primitive, const std::string& where) {
+}  // namespace
+
+std::vector<uint8_t> draco_attribute_bytes(const draco::PointAttribute& att, uint32_t points, int component_type,
+                                           int components, const std::string& where) {
+  require(att.num_components() == components, where + ": Draco attribute has " + std::to_string(att.num_components()) +
+                                                  " components, accessor " + std::to_string(components));
+  if (component_type == 5126) return convert_attribute<float>(att, points, components, where);
+  require(same_type(att.data_type(), component_type), where + ": Draco data type does not match the accessor");
+  switch (component_type) {
+    case 5120: return convert_attribute<int8_t>(att, points, components, where);
+    case 5121: return convert_attribute<uint8_t>(att, points, components, where);
+    case 5122: return convert_attribute<int16_t>(att, points, components, where);
+    case 5123: return convert_attribute<uint16_t>(att, points, components, where);
+    default: return convert_attribute<uint32_t>(att, points, components, where);
+  }
+}
+
+std::vector<uint32_t> draco_point_vertices(const draco::Mesh& mesh, uint32_t attribute_id, uint32_t vertex_count,
+                                           const std::string& where) {
+  const draco::PointAttribute* att = mesh.GetAttributeByUniqueId(attribute_id);
+  require(att != nullptr, where + ": no Draco attribute with id " + std::to_string(attribute_id));
+  draco::DataType t = att->data_type();
+  require(att->num_components() == 1 && (t == draco::DT_UINT8 || t == draco::DT_UINT16 || t == draco::DT_UINT32),
+          where + ": the vertex map must be one unsigned integer per point");
+  std::vector<uint32_t> point_vertex(mesh.num_points());
+  std::vector<bool> covered(vertex_count, false);
+  for (uint32_t p = 0; p < mesh.num_points(); ++p) {
+    uint32_t v = 0;
+    require(att->ConvertValue<uint32_t>(att->mapped_index(draco::PointIndex(p)), 1, &v),
+            where + ": cannot read the vertex of Draco point " + std::to_string(p));
+    require(v < vertex_count, where + ": Draco point " + std::to_string(p) + " maps to vertex " + std::to_string(v) +
+                                  ", but the primitive has " + std::to_string(vertex_count) + " vertices");
+    point_vertex[p] = v;
+    covered[v] = true;
+  }
+  for (uint32_t v = 0; v < vertex_count; ++v)
+    require(covered[v], where + ": no Draco point maps to vertex " + std::to_string(v));
+  return point_vertex;
+}
+
+std::vector<uint32_t> draco_triangles(const draco::Mesh& mesh, const std::vector<uint32_t>& point_vertex) {
+  std::vector<uint32_t> indices(size_t(mesh.num_faces()) * 3);
+  for (draco::FaceIndex f(0); f < mesh.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      uint32_t p = mesh.face(f)[c].value();
+      indices[size_t(f.value()) * 3 + size_t(c)] = point_vertex.empty() ? p : point_vertex[p];
+    }
+  return indices;
+}
+
+std::vector<uint8_t> points_to_vertices(const std::vector<uint8_t>& point_bytes, size_t element,
+                                        const std::vector<uint32_t>& point_vertex, uint32_t vertex_count,
+                                        const std::string& where) {
+  require(point_bytes.size() == point_vertex.size() * element, where + ": attribute size does not match the points");
+  std::vector<uint8_t> out(size_t(vertex_count) * element);
+  std::vector<bool> set(vertex_count, false);
+  for (size_t p = 0; p < point_vertex.size(); ++p) {
+    uint32_t v = point_vertex[p];
+    const uint8_t* value = point_bytes.data() + p * element;
+    uint8_t* slot = out.data() + size_t(v) * element;
+    if (!set[v]) {
+      std::memcpy(slot, value, element);
+      set[v] = true;
+    } else {
+      require(std::memcmp(slot, value, element) == 0,
+              where + ": Draco points of vertex " + std::to_string(v) + " carry different values");
+    }
+  }
+  return out;
+}
+
+}  // namespace strata::gltf
+
+namespace strata::gltf::detail {
+
+namespace {
+
+const char* kName = "KHR_draco_mesh_compression";
+const char* kStrataName = "STRATA_morph_compression";
+
+void decode_primitive(Document& doc, json& primitive, size_t mesh_index, size_t primitive_index, const std::string& where) {
   const json& ext = primitive["extensions"][kName];
   size_t views = array_size(doc.json, "bufferViews", doc.name);
   size_t view_index = get_index(ext, "bufferView", views, where);
@@ -84,11 +161,25 @@ void decode_primitive(Document& doc, json& primitive, const std::string& where) 
   std::unique_ptr<draco::Mesh> mesh =
       decode_draco_mesh(reinterpret_cast<const uint8_t*>(buffer.data()) + offset, length, index_count, where);
   uint32_t points = mesh->num_points();
+  json& prim_attributes = primitive["attributes"];
+  size_t accessors = array_size(doc.json, "accessors", doc.name);
+
+  // STRATA_morph_compression's vertex map: point p is glTF vertex point_vertex[p].
+  std::vector<uint32_t> point_vertex;
+  uint32_t vertices = points;  // what the accessors count
+  const json* strata = member(primitive["extensions"], kStrataName);
+  if (const json* map = strata && strata->is_object() ? member(*strata, "dracoVertexMap") : nullptr) {
+    std::string mw = doc.name + ": " + std::string(kStrataName) + ".dracoVertexMap";
+    require(detail::is_index(*map) && map->get<uint64_t>() <= 0xffffffffu, mw + ": must be a Draco attribute id");
+    size_t position = get_index(prim_attributes, "POSITION", accessors, where + ".attributes");
+    uint64_t count = get_uint(doc.json["accessors"][position], "count", -1, doc.name + ": " + at("accessors", position));
+    require(count <= 0xffffffffu, mw + ": too many vertices");
+    vertices = uint32_t(count);
+    point_vertex = draco_point_vertices(*mesh, map->get<uint32_t>(), vertices, mw);
+  }
 
   const json* attributes = member(ext, "attributes");
   require(attributes && attributes->is_object(), where + ".attributes: missing");
-  json& prim_attributes = primitive["attributes"];
-  size_t accessors = array_size(doc.json, "accessors", doc.name);
   for (auto it = attributes->begin(); it != attributes->end(); ++it) {
     std::string aw = where + ".attributes." + it.key();
     require(detail::is_index(*it), aw + ": must be a Draco attribute id");
@@ -99,37 +190,25 @@ void decode_primitive(Document& doc, json& primitive, const std::string& where) 
     json& accessor = doc.json["accessors"][acc_index];
     std::string acw = doc.name + ": " + at("accessors", acc_index);
     uint64_t count = get_uint(accessor, "count", -1, acw);
-    require(count == points, acw + ": count " + std::to_string(count) + " but Draco decoded " + std::to_string(points) +
-                                 " points");
+    require(count == vertices, acw + ": count " + std::to_string(count) + " but Draco decoded " +
+                                   std::to_string(vertices) + (point_vertex.empty() ? " points" : " vertices"));
     int component_type = int(get_uint(accessor, "componentType", -1, acw));
     const json* type = member(accessor, "type");
     require(type && type->is_string(), acw + ".type: missing");
     const std::string& t = type->get_ref<const std::string&>();
     int components = t == "SCALAR" ? 1 : t == "VEC2" ? 2 : t == "VEC3" ? 3 : t == "VEC4" ? 4 : 0;
     require(components != 0, acw + ": Draco attributes must be SCALAR or VEC2..4");
-    require(att->num_components() == components, aw + ": Draco attribute has " + std::to_string(att->num_components()) +
-                                                     " components, accessor " + std::to_string(components));
-    std::vector<uint8_t> bytes;
-    if (component_type == 5126) {
-      bytes = convert_attribute<float>(*att, points, components, aw);
-    } else {
-      require(same_type(att->data_type(), component_type), aw + ": Draco data type does not match the accessor");
-      switch (component_type) {
-        case 5120: bytes = convert_attribute<int8_t>(*att, points, components, aw); break;
-        case 5121: bytes = convert_attribute<uint8_t>(*att, points, components, aw); break;
-        case 5122: bytes = convert_attribute<int16_t>(*att, points, components, aw); break;
-        case 5123: bytes = convert_attribute<uint16_t>(*att, points, components, aw); break;
-        default: bytes = convert_attribute<uint32_t>(*att, points, components, aw); break;
-      }
+    std::vector<uint8_t> bytes = draco_attribute_bytes(*att, points, component_type, components, aw);
+    if (!point_vertex.empty()) {
+      size_t element = bytes.size() / (points ? points : 1);
+      bytes = points_to_vertices(bytes, element, point_vertex, vertices, aw);
     }
     int new_view = add_buffer_view(doc, bytes.data(), bytes.size(), 34962);
     accessor["bufferView"] = new_view;
     accessor.erase("byteOffset");
   }
 
-  std::vector<uint32_t> indices(size_t(mesh->num_faces()) * 3);
-  for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
-    for (int c = 0; c < 3; ++c) indices[size_t(f.value()) * 3 + size_t(c)] = mesh->face(f)[c].value();
+  std::vector<uint32_t> indices = draco_triangles(*mesh, point_vertex);
   if (member(primitive, "indices")) {
     size_t acc_index = get_index(primitive, "indices", accessors, where);
     json& accessor = doc.json["accessors"][acc_index];
@@ -164,6 +243,7 @@ void decode_primitive(Document& doc, json& primitive, const std::string& where) 
     primitive["indices"] = add_index_accessor(doc, indices.data(), indices.size());
   }
   remove_extension_object(primitive, kName);
+  doc.draco_primitives.push_back({mesh_index, primitive_index, length, !point_vertex.empty()});
 }
 
 }  // namespace
@@ -179,7 +259,7 @@ void decode_draco(Document& doc) {
       const json* exts = member(primitive, "extensions");
       if (!exts || !member(*exts, kName)) continue;
       any = true;
-      decode_primitive(doc, primitive, doc.name + ": meshes[" + std::to_string(m) + "].primitives[" +
+      decode_primitive(doc, primitive, m, p, doc.name + ": meshes[" + std::to_string(m) + "].primitives[" +
                                            std::to_string(p) + "].extensions." + kName);
     }
   }

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -49,6 +51,18 @@ int validate(const std::string& file, std::string* log, bool allow_ours) {
   s << in.rdbuf();
   *log = s.str();
   return WEXITSTATUS(rc);
+}
+
+// Triangles sorted, each with its smallest index first (orientation kept).
+std::vector<std::array<uint32_t, 3>> triangle_set(const std::vector<uint32_t>& indices) {
+  std::vector<std::array<uint32_t, 3>> t;
+  for (size_t f = 0; f + 2 < indices.size(); f += 3) {
+    const uint32_t* x = &indices[f];
+    int first = x[0] <= x[1] && x[0] <= x[2] ? 0 : x[1] <= x[2] ? 1 : 2;
+    t.push_back({x[first], x[(first + 1) % 3], x[(first + 2) % 3]});
+  }
+  std::sort(t.begin(), t.end());
+  return t;
 }
 
 struct RoundTrip {
@@ -116,7 +130,8 @@ void expect_within_bounds(const std::string& input, const RoundTrip& r, double m
     if (max_kg > 0) {
       EXPECT_LE(a.kg, max_kg);
     }
-    EXPECT_EQ(from_decoded[i].sequence.indices, original[i].sequence.indices);
+    // The same oriented triangles (edgebreaker may reorder them and rotate their corners).
+    EXPECT_EQ(triangle_set(from_decoded[i].sequence.indices), triangle_set(original[i].sequence.indices));
     EXPECT_EQ(from_decoded[i].sequence.times, original[i].sequence.times);
   }
 }
@@ -265,6 +280,23 @@ void khronos_sample(const std::string& name, size_t min_primitives) {
     for (const json& t : prim["targets"]) EXPECT_EQ(t.contains("NORMAL"), prim["attributes"].contains("NORMAL"));
   }
   gltf::Document original = gltf::read_document(file);
+  // Static attributes of the compressed primitives come back in glTF vertex order (through the
+  // vertex map where edgebreaker coded them): exact, or within Draco's quantization.
+  for (const auto& p : r.encoded.primitives) {
+    const json& in = original.json["meshes"][size_t(p.mesh)]["primitives"][size_t(p.primitive)]["attributes"];
+    const json& out = r.decoded.json["meshes"][size_t(p.mesh)]["primitives"][size_t(p.primitive)]["attributes"];
+    for (auto it = in.begin(); it != in.end(); ++it) {
+      if (it.key() == "POSITION") continue;
+      SCOPED_TRACE(name + " " + it.key());
+      std::vector<float> a = gltf::read_accessor_floats(original, it->get<int>());
+      std::vector<float> b = gltf::read_accessor_floats(r.decoded, out[it.key()].get<int>());
+      ASSERT_EQ(a.size(), b.size());
+      bool quantized = it.key() == "NORMAL" || it.key().rfind("TEXCOORD_", 0) == 0 || it.key().rfind("COLOR_", 0) == 0;
+      double lo = *std::min_element(a.begin(), a.end()), hi = *std::max_element(a.begin(), a.end());
+      double tolerance = quantized ? 2e-3 * (1 + hi - lo) : 0;
+      for (size_t i = 0; i < a.size(); ++i) ASSERT_LE(std::fabs(double(a[i]) - double(b[i])), tolerance) << "value " << i;
+    }
+  }
   expect_same_apart_from_geometry(original.json, r.decoded.json);
   expect_same_apart_from_geometry(original.json, r.compressed.json);
 }

@@ -26,6 +26,7 @@ struct EncodeArgs {
   CodecFlags codec;
   double error = 0;
   bool keep_static = false;
+  bool sequential = false;
   bool dense_weights = false;
   bool verbose = false;
   bool json = false;
@@ -62,6 +63,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   o.layers = a.codec.decompose_options();
   o.target_kg = a.error;
   o.compress_static = !a.keep_static;
+  o.edgebreaker = !a.sequential;
   o.compact_weights = !a.dense_weights;
   if (a.verbose || isatty(2)) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
   container::EncodeResult r = container::encode_document(doc, o);
@@ -91,7 +93,9 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
       j["primitives"].push_back({{"mesh", p.mesh}, {"primitive", p.primitive}, {"vertices", p.vertices},
                                  {"frames", p.frames}, {"layers", p.layers}, {"step", p.step},
                                  {"error_bound", p.error_bound}, {"kg", p.kg}, {"max_abs", p.max_abs},
-                                 {"draco_bytes", p.draco_bytes}, {"header_bytes", p.header_bytes},
+                                 {"draco_bytes", p.draco_bytes}, {"draco_sequential_bytes", p.draco_sequential_bytes},
+                                 {"draco_coding", p.edgebreaker ? "edgebreaker+vertex map" : "sequential"},
+                                 {"header_bytes", p.header_bytes},
                                  {"layer_bytes", p.layer_bytes}, {"search_steps", p.search_steps}});
     std::cout << j.dump() << "\n";
     return;
@@ -101,7 +105,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
       uint64_t stream = p.header_bytes;
       for (uint64_t b : p.layer_bytes) stream += b;
       std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": " << p.vertices << " vertices, " << p.frames
-                << " frames, " << p.layers << " layers, step " << p.step << ", Draco " << p.draco_bytes << " B, stream "
+                << " frames, " << p.layers << " layers, step " << p.step << ", Draco " << p.draco_bytes << " B (" << (p.edgebreaker ? "edgebreaker" : "sequential") << "), stream "
                 << stream << " B, KG " << fixed(p.kg, 4) << ", max error " << p.max_abs << " (bound " << p.error_bound
                 << ")" << (p.search_steps ? ", " + std::to_string(p.search_steps) + " search runs" : std::string())
                 << "\n";
@@ -125,6 +129,8 @@ void add_encode_command(CLI::App& app) {
                     ->check(CLI::PositiveNumber);
   error->excludes(cmd->get_option("--step"));
   error->excludes(cmd->get_option("--bits"));
+  cmd->add_flag("--sequential", args->sequential,
+                "code connectivity with Draco's sequential encoding only (default: edgebreaker + vertex map where exact and smaller)");
   cmd->add_flag("--keep-static", args->keep_static, "leave primitives without morph targets uncompressed (default: KHR_draco)");
   cmd->add_flag("--dense-weights", args->dense_weights, "keep a one-hot weights animation dense (default: sparse accessor)");
   cmd->add_flag("-v,--verbose", args->verbose, "progress and per-primitive details");
