@@ -2,6 +2,7 @@
 // strata::Error and std::exception is caught at the API boundary and returned as a Status.
 #include <algorithm>
 #include <cstring>
+#include <mutex>
 #include <new>
 
 #include "common/error.h"
@@ -71,8 +72,18 @@ struct File::Impl {
     std::vector<Attribute> attributes;
     std::vector<float> frame0;  // all layers
   };
+  // decode_frame's streamed decoder of one primitive, kept between calls so that frames k, k+1,
+  // ... cost one frame each: O(V * group size) memory per primitive.
+  struct Cursor {
+    std::mutex mutex;
+    std::unique_ptr<SequenceDecoder> decoder;
+    uint32_t max_layer = 0;
+    uint32_t next_frame = 0;  // the frame decoder->next() gives next (display order)
+    std::vector<float> frame;
+  };
   gltf::Document doc;
   std::vector<Prim> prims;
+  mutable std::vector<std::unique_ptr<Cursor>> cursors;  // one per primitive
 };
 
 struct FrameDecoder::State {
@@ -172,6 +183,7 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     auto times = gltf::detail::animation_frame_times(doc, size_t(c.mesh), p.header.frame_count - 1);
     info.times = times ? *times : gltf::detail::default_frame_times(p.header.frame_count);
     impl.prims.push_back(std::move(p));
+    impl.cursors.push_back(std::make_unique<File::Impl::Cursor>());
   }
   // Frame 0 of every primitive (for normals' seam groups), now that the chunk views are final.
   for (File::Impl::Prim& p : impl.prims) {
@@ -192,6 +204,22 @@ std::vector<uint32_t> kept_vertices(const File::Impl::Prim& p, uint32_t max_laye
 
 uint32_t clamp_layer(const File::Impl::Prim& p, uint32_t max_layer) {
   return max_layer == 0 || max_layer > p.header.layer_count ? p.header.layer_count : max_layer;
+}
+
+// One decoded frame (all V vertices) to the caller's buffer: the kept vertices (all when empty),
+// as positions or as deltas to frame 0.
+void write_frame(const File::Impl::Prim& p, const std::vector<uint32_t>& kept, bool deltas, const std::vector<float>& frame,
+                 float* out) {
+  const float* base = p.frame0.data();
+  if (kept.empty()) {
+    for (size_t i = 0; i < frame.size(); ++i) out[i] = deltas ? container::detail::target_delta(base[i], frame[i]) : frame[i];
+    return;
+  }
+  for (size_t i = 0; i < kept.size(); ++i)
+    for (size_t k = 0; k < 3; ++k) {
+      size_t src = size_t(kept[i]) * 3 + k;
+      out[i * 3 + k] = deltas ? container::detail::target_delta(base[src], frame[src]) : frame[src];
+    }
 }
 
 }  // namespace
@@ -262,14 +290,42 @@ Status File::decode_static(size_t index, uint32_t max_layer, StaticMesh* out) co
 
 Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool deltas, float* out) const {
   if (!out) return Status::failure("no output buffer");
-  FrameDecoder d;
-  Status s = d.open(*this, index, max_layer, deltas, frame, frame + 1);
-  if (!s) return s;
-  uint32_t f = 0;
-  bool done = false;
-  s = d.next(out, &f, &done);
-  if (s && done) return Status::failure("frame " + std::to_string(frame) + " is out of range");
-  return s;
+  if (!impl_ || index >= impl_->prims.size()) return Status::failure("no such primitive");
+  const Impl::Prim& p = impl_->prims[index];
+  if (frame >= p.header.frame_count) return Status::failure("frame " + std::to_string(frame) + " is out of range");
+  Impl::Cursor& c = *impl_->cursors[index];
+  std::unique_lock<std::mutex> lock(c.mutex, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    // Another thread is using the kept decoder: decode this frame with a decoder of its own.
+    FrameDecoder d;
+    Status s = d.open(*this, index, max_layer, deltas, frame, frame + 1);
+    if (!s) return s;
+    uint32_t f = 0;
+    bool done = false;
+    s = d.next(out, &f, &done);
+    if (s && done) return Status::failure("frame " + std::to_string(frame) + " is out of range");
+    return s;
+  }
+  Status status = guarded([&] {
+    uint32_t l = clamp_layer(p, max_layer);
+    if (!c.decoder || c.max_layer != l || c.next_frame > frame) {
+      // Not a continuation (first call, other layers, or backwards): from the stream start.
+      c.decoder.reset();
+      c.frame.resize(size_t(p.header.vertex_count) * 3);
+      c.decoder = std::make_unique<SequenceDecoder>(p.header, p.chunks, p.layers, l);
+      c.max_layer = l;
+      c.next_frame = 0;
+    }
+    uint32_t f = 0;
+    do {
+      require(c.decoder->next(c.frame.data(), &f), "the stream ended before frame " + std::to_string(frame));
+      c.next_frame = f + 1;
+    } while (f < frame);
+    require(f == frame, "the stream skipped frame " + std::to_string(frame));
+    write_frame(p, kept_vertices(p, l), deltas, c.frame, out);
+  });
+  if (!status) c.decoder.reset();  // a failed decoder is not continued
+  return status;
 }
 
 Status File::compute_normals(size_t index, uint32_t max_layer, const float* positions, float* normals) const {
@@ -339,17 +395,7 @@ Status FrameDecoder::next(float* out, uint32_t* frame, bool* done) {
       if (f >= s.first) break;
     }
     if (frame) *frame = f;
-    const float* base = p.frame0.data();
-    if (s.kept.empty()) {
-      for (size_t i = 0; i < s.frame.size(); ++i)
-        out[i] = s.deltas ? container::detail::target_delta(base[i], s.frame[i]) : s.frame[i];
-    } else {
-      for (size_t i = 0; i < s.kept.size(); ++i)
-        for (size_t k = 0; k < 3; ++k) {
-          size_t src = size_t(s.kept[i]) * 3 + k;
-          out[i * 3 + k] = s.deltas ? container::detail::target_delta(base[src], s.frame[src]) : s.frame[src];
-        }
-    }
+    write_frame(p, s.kept, s.deltas, s.frame, out);
   });
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "gltf/gltf.h"
 #include "strata/strata.h"
 #include "strata/strata_c.h"
+#include "synth/synth.h"
 
 namespace strata {
 namespace {
@@ -108,6 +110,68 @@ TEST_F(Loader, RandomFrameAndDeltasAndRange) {
   }
   EXPECT_EQ(got, (std::vector<uint32_t>{10, 11, 12}));
   EXPECT_FALSE(file_.decode_frame(0, 1000, 0, false, a.data()).ok);
+}
+
+// All frames of layers 1..max_layer through one FrameDecoder pass.
+std::vector<std::vector<float>> all_frames(const File& file, uint32_t max_layer) {
+  std::vector<std::vector<float>> out;
+  FrameDecoder d;
+  if (!d.open(file, 0, max_layer).ok) return out;
+  for (;;) {
+    std::vector<float> frame(size_t(d.vertex_count()) * 3);
+    uint32_t f = 0;
+    bool done = false;
+    if (!d.next(frame.data(), &f, &done).ok || done) break;
+    out.push_back(std::move(frame));
+  }
+  return out;
+}
+
+TEST_F(Loader, DecodeFrameInAnyOrderEqualsTheStreamedDecode) {
+  std::vector<std::vector<float>> full = all_frames(file_, 0), coarse = all_frames(file_, 2);
+  ASSERT_EQ(full.size(), reference_.frame_count());
+  ASSERT_EQ(coarse.size(), full.size());
+  const uint32_t F = uint32_t(full.size());
+  // In order (the kept decoder continues), then backwards, repeated, other layers in between.
+  std::vector<std::pair<uint32_t, uint32_t>> calls;  // (frame, max_layer)
+  for (uint32_t k = 0; k < F; ++k) calls.push_back({k, 0});
+  for (uint32_t k : {F - 1, 5u, 5u, 6u, 0u, 3u}) calls.push_back({k, 0});
+  for (uint32_t k : {7u, 8u, 2u}) calls.push_back({k, 2});
+  calls.push_back({9, 0});
+  for (auto [k, l] : calls) {
+    const std::vector<float>& want = l == 0 ? full[k] : coarse[k];
+    std::vector<float> got(want.size());
+    ASSERT_TRUE(file_.decode_frame(0, k, l, false, got.data()).ok) << k;
+    ASSERT_EQ(got, want) << "frame " << k << " layers " << l;
+  }
+  std::vector<float> out(full[0].size());
+  EXPECT_FALSE(file_.decode_frame(0, F, 0, false, out.data()).ok);
+  EXPECT_TRUE(file_.decode_frame(0, 1, 0, false, out.data()).ok);  // still works after the refusal
+  EXPECT_EQ(out, full[1]);
+}
+
+TEST(LoaderPlayback, SequentialDecodeFrameCostsOneFrameEach) {
+  // 240 frames: restarting from the stream start for every frame would decode ~120x as many
+  // frames as one streamed pass; continuing the kept decoder decodes each frame once.
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/loader/playback";
+  fs::create_directories(dir);
+  gltf::Document doc = gltf::make_sequence_document(synth::cloth_sheet(16, 240));
+  doc.name = "cloth.glb";
+  gltf::write_document(container::encode_document(doc, {}).document, dir + "/c.glb", container::write_options());
+  std::vector<uint8_t> bytes = slurp(dir + "/c.glb");
+  File file;
+  ASSERT_TRUE(File::open(bytes.data(), bytes.size(), BufferLoader(), &file).ok);
+  const uint32_t F = file.primitive(0).frame_count;
+  ASSERT_EQ(F, 240u);
+  std::vector<float> frame(size_t(file.primitive(0).vertex_count) * 3);
+  using clock = std::chrono::steady_clock;
+  auto t0 = clock::now();
+  for (int repeat = 0; repeat < 3; ++repeat) ASSERT_EQ(all_frames(file, 0).size(), F);
+  double streamed = std::chrono::duration<double>(clock::now() - t0).count() / 3;
+  t0 = clock::now();
+  for (uint32_t k = 0; k < F; ++k) ASSERT_TRUE(file.decode_frame(0, k, 0, false, frame.data()).ok);
+  double by_frame = std::chrono::duration<double>(clock::now() - t0).count();
+  EXPECT_LT(by_frame, 10 * streamed + 0.01) << "decode_frame k = 0..F-1: " << by_frame << " s, one pass " << streamed << " s";
 }
 
 TEST_F(Loader, CoarseLayers) {

@@ -90,8 +90,12 @@ class File {
   Status decode_static(size_t index, uint32_t max_layer, StaticMesh* out) const;
 
   // Frame `frame` of layers 1..max_layer into `out` (3 floats per vertex of those layers), as
-  // positions or as deltas to frame 0. Decodes from the start of the stream (O(frame) time), so
-  // prefer FrameDecoder for playback.
+  // positions or as deltas to frame 0. The File keeps one streamed decoder per primitive between
+  // calls (O(V) memory, times the group size): a call for a later frame than the previous one, with
+  // the same max_layer, continues from there, so playing k, k+1, ... costs one frame each; any
+  // other call restarts from the stream start (O(frame) time). Threads may call this on one File
+  // at once: while one of them uses a primitive's kept decoder the others decode with their own
+  // (from the start), so results never depend on timing.
   Status decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool deltas, float* out) const;
 
   // Area-weighted vertex normals of one frame's positions (layers 1..max_layer), seams summed
