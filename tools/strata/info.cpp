@@ -1,6 +1,8 @@
 // strata info FILE [--json]: what a glTF file holds (meshes, primitives, vertices, triangles,
-// frames, duration) and where its bytes go (JSON, each buffer, each sequence's indices, base and
-// targets). With --json: one object per line, first the file, then one per primitive.
+// frames, duration) and where its bytes go in the file (JSON, each buffer; per primitive its
+// indices, base, targets and other attributes, or for a Draco-coded primitive the Draco bytes, and
+// for STRATA_morph_compression the stream). With --json: one object per line, first the file,
+// then one per primitive.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -73,6 +75,8 @@ void run(const InfoArgs& args) {
   std::vector<gltf::SequencePrimitive> sequences = container::read_sequences(doc);
   std::map<std::pair<int, int>, container::CompressedInfo> compressed;
   for (auto& c : container::list_compressed(doc)) compressed[{c.mesh, c.primitive}] = c;
+  std::map<std::pair<size_t, size_t>, gltf::Document::DracoPrimitive> draco;
+  for (const auto& d : doc.draco_primitives) draco[{d.mesh, d.primitive}] = d;
   std::map<std::pair<int, int>, const gltf::SequencePrimitive*> by_primitive;
   for (const auto& sp : sequences) by_primitive[{sp.mesh, sp.primitive}] = &sp;
 
@@ -137,10 +141,25 @@ void run(const InfoArgs& args) {
                               {"header_bytes", c->second.header_bytes},
                               {"layer_bytes", c->second.layer_bytes}};
       }
-      out["bytes"] = {{"indices", view_bytes(doc, index_acc)},
-                      {"base", view_bytes(doc, base_acc)},
-                      {"targets", view_bytes(doc, target_acc)},
-                      {"other_attributes", view_bytes(doc, other_acc)}};
+      // Bytes in the file: the reader gave Draco's indices and attributes new bufferViews, which are
+      // not in the file, so a Draco primitive reports its Draco bufferView instead.
+      auto d = draco.find({m, p});
+      if (d != draco.end()) {
+        out["bytes"] = {{"draco", d->second.bytes},
+                        {"draco_coding", d->second.vertex_map ? "edgebreaker+vertex map" : "sequential"},
+                        {"base", view_bytes(doc, base_acc)},
+                        {"targets", view_bytes(doc, target_acc)}};
+      } else {
+        out["bytes"] = {{"indices", view_bytes(doc, index_acc)},
+                        {"base", view_bytes(doc, base_acc)},
+                        {"targets", view_bytes(doc, target_acc)},
+                        {"other_attributes", view_bytes(doc, other_acc)}};
+      }
+      if (out.contains("compression")) {
+        uint64_t stream = out["compression"]["header_bytes"].get<uint64_t>();
+        for (const json& b : out["compression"]["layer_bytes"]) stream += b.get<uint64_t>();
+        out["bytes"]["stream"] = stream;
+      }
       primitives.push_back(out);
     }
   }
@@ -168,13 +187,18 @@ void run(const InfoArgs& args) {
               << " frame" << (p["frames"] == 1 ? "" : "s");
     if (p["frames"] != 1) std::cout << ", " << p["duration"].get<double>() << " s";
     if (p["mode"] != 4) std::cout << " (mode " << p["mode"] << ", not coded)";
-    std::cout << "\n    bytes: indices " << human_bytes(p["bytes"]["indices"]) << ", base "
-              << human_bytes(p["bytes"]["base"]) << ", targets " << human_bytes(p["bytes"]["targets"])
-              << ", other attributes " << human_bytes(p["bytes"]["other_attributes"]) << "\n";
+    const json& b = p["bytes"];
+    std::cout << "\n    bytes:";
+    if (b.contains("draco"))
+      std::cout << " Draco " << human_bytes(b["draco"]) << " (" << b["draco_coding"].get<std::string>() << ": indices and attributes),";
+    if (b.contains("stream")) std::cout << " stream " << human_bytes(b["stream"]) << ",";
+    if (b.contains("indices")) std::cout << " indices " << human_bytes(b["indices"]) << ",";
+    std::cout << " base " << human_bytes(b["base"]) << ", targets " << human_bytes(b["targets"]);
+    if (b.contains("other_attributes")) std::cout << ", other attributes " << human_bytes(b["other_attributes"]);
+    std::cout << "\n";
     if (p.contains("compression")) {
       const json& c = p["compression"];
-      uint64_t stream = c["header_bytes"].get<uint64_t>();
-      for (const json& b : c["layer_bytes"]) stream += b.get<uint64_t>();
+      uint64_t stream = p["bytes"]["stream"].get<uint64_t>();
       std::cout << "    " << container::kExtensionName << ": " << c["layers"] << " layers, " << c["frames"]
                 << " frames, step " << c["step"].get<double>() << ", frame order " << c["frame_order"].get<std::string>()
                 << " (group " << c["group_size"] << ", key frames every " << c["keyframe_interval"] << ")"
