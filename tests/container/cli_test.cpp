@@ -71,6 +71,30 @@ TEST_F(ContainerCli, EncodeDecodeInfoCompare) {
   ASSERT_EQ(c2.code, 0) << c2.err;
 }
 
+TEST_F(ContainerCli, InfoReportsTheBytesInTheFile) {
+  Result e = run("encode " + kSample + " -o " + path("c.glb") + " --json");
+  ASSERT_EQ(e.code, 0) << e.err;
+  nlohmann::json enc = nlohmann::json::parse(e.out);
+  const nlohmann::json& ep = enc["primitives"][0];
+  Result i = run("info --json " + path("c.glb"));
+  ASSERT_EQ(i.code, 0) << i.err;
+  std::istringstream lines(i.out);
+  std::string first, second;
+  std::getline(lines, first);
+  std::getline(lines, second);
+  nlohmann::json file = nlohmann::json::parse(first), p = nlohmann::json::parse(second);
+  // The Draco bufferView and the stream as written, not the accessors the reader decoded them into.
+  EXPECT_EQ(p["bytes"]["draco"], ep["draco_bytes"]) << second;
+  EXPECT_EQ(p["bytes"]["draco_coding"], ep["draco_coding"]) << second;
+  uint64_t stream = ep["header_bytes"].get<uint64_t>();
+  for (const auto& b : ep["layer_bytes"]) stream += b.get<uint64_t>();
+  EXPECT_EQ(p["bytes"]["stream"].get<uint64_t>(), stream);
+  EXPECT_FALSE(p["bytes"].contains("indices"));
+  EXPECT_LE(file["buffers"][0]["bytes"].get<uint64_t>(), file["bytes"].get<uint64_t>());
+  Result t = run("info " + path("c.glb"));
+  EXPECT_NE(t.out.find("Draco " + std::to_string(ep["draco_bytes"].get<uint64_t>()) + " B"), std::string::npos) << t.out;
+}
+
 TEST_F(ContainerCli, JsonSummaryAndMaxLayer) {
   Result e = run("encode " + kSample + " -o " + path("c.gltf") + " --layers 3 --order lbpc --keyframe 10 --json");
   ASSERT_EQ(e.code, 0) << e.err;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -58,6 +59,19 @@ uint64_t json_bytes(const std::string& path) {
   return fs::file_size(path);
 }
 
+// The JSON as stored (the GLB JSON chunk or the .gltf text): the document read has more, since the
+// reader gives decoded Draco data bufferViews of its own.
+json stored_json(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() >= 20 && bytes.compare(0, 4, "glTF") == 0) {
+    uint32_t n = uint32_t(uint8_t(bytes[12])) | uint32_t(uint8_t(bytes[13])) << 8 | uint32_t(uint8_t(bytes[14])) << 16 |
+                 uint32_t(uint8_t(bytes[15])) << 24;
+    if (n <= bytes.size() - 20) bytes = bytes.substr(20, n);
+  }
+  return json::parse(bytes, nullptr, false);
+}
+
 std::string human_bytes(uint64_t b) {
   std::ostringstream s;
   if (b < 10000)
@@ -82,16 +96,19 @@ void run(const InfoArgs& args) {
 
   json file = {{"file", args.file}, {"bytes", fs::file_size(args.file)}, {"json_bytes", json_bytes(args.file)}};
   json buffers = json::array();
-  if (doc.json.contains("buffers"))
-    for (size_t i = 0; i < doc.json["buffers"].size(); ++i) {
-      const json& b = doc.json["buffers"][i];
-      json entry = {{"index", i}, {"bytes", b.value("byteLength", uint64_t(0))}};
-      if (b.contains("uri") && b["uri"].is_string()) {
-        std::string uri = b["uri"].get<std::string>();
-        entry["uri"] = uri.compare(0, 5, "data:") == 0 ? std::string("data:...") : uri;
-      }
-      buffers.push_back(entry);
+  const json stored = stored_json(args.file);
+  const json buffer_list = stored.is_object() && stored.contains("buffers") && stored["buffers"].is_array()
+                               ? stored["buffers"]
+                               : doc.json.value("buffers", json::array());
+  for (size_t i = 0; i < buffer_list.size(); ++i) {
+    const json& b = buffer_list[i];
+    json entry = {{"index", i}, {"bytes", b.value("byteLength", uint64_t(0))}};
+    if (b.contains("uri") && b["uri"].is_string()) {
+      std::string uri = b["uri"].get<std::string>();
+      entry["uri"] = uri.compare(0, 5, "data:") == 0 ? std::string("data:...") : uri;
     }
+    buffers.push_back(entry);
+  }
   file["buffers"] = buffers;
   file["decoded_extensions"] = doc.decoded_extensions;
   size_t meshes = doc.json.contains("meshes") ? doc.json["meshes"].size() : 0;
