@@ -85,6 +85,9 @@ std::vector<uint32_t> draco_point_vertices(const draco::Mesh& mesh, uint32_t att
   draco::DataType t = att->data_type();
   require(att->num_components() == 1 && (t == draco::DT_UINT8 || t == draco::DT_UINT16 || t == draco::DT_UINT32),
           where + ": the vertex map must be one unsigned integer per point");
+  // Every vertex needs a point: this also bounds the allocations below by the decoded data.
+  require(vertex_count <= mesh.num_points(), where + ": " + std::to_string(vertex_count) + " vertices but only " +
+                                                 std::to_string(mesh.num_points()) + " Draco points: some vertex has no point");
   std::vector<uint32_t> point_vertex(mesh.num_points());
   std::vector<bool> covered(vertex_count, false);
   for (uint32_t p = 0; p < mesh.num_points(); ++p) {
@@ -169,7 +172,8 @@ void decode_primitive(Document& doc, json& primitive, size_t mesh_index, size_t 
   uint32_t vertices = points;  // what the accessors count
   const json* strata = member(primitive["extensions"], kStrataName);
   if (const json* map = strata && strata->is_object() ? member(*strata, "dracoVertexMap") : nullptr) {
-    std::string mw = doc.name + ": " + std::string(kStrataName) + ".dracoVertexMap";
+    std::string mw = doc.name + ": meshes[" + std::to_string(mesh_index) + "].primitives[" +
+                     std::to_string(primitive_index) + "].extensions." + kStrataName + ".dracoVertexMap";
     require(detail::is_index(*map) && map->get<uint64_t>() <= 0xffffffffu, mw + ": must be a Draco attribute id");
     size_t position = get_index(prim_attributes, "POSITION", accessors, where + ".attributes");
     uint64_t count = get_uint(doc.json["accessors"][position], "count", -1, doc.name + ": " + at("accessors", position));

@@ -286,6 +286,10 @@ TEST_F(MalformedMap, MissingVertex) {
                  "no Draco point maps to vertex " + std::to_string(vertices_));
 }
 
+TEST_F(MalformedMap, HugeVertexCountIsRefusedBeforeAllocating) {
+  expect_refused([&](json& r) { position(r)["count"] = 4000000000u; }, "Draco points: some vertex has no point");
+}
+
 TEST(VertexMapGather, PointsOfOneVertexMustAgree) {
   // Points 0 and 2 are both vertex 1.
   std::vector<uint32_t> point_vertex = {1, 0, 1};
