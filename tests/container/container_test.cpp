@@ -410,10 +410,8 @@ void real_sequence(const std::string& name, double max_bpvf) {
 }
 
 TEST(ContainerRealData, Chicken) { real_sequence("chicken.glb", 4.4); }
-// The target for cow is 5.3 bpvf (one fifth of gltfpack -cc); the stream alone takes
-// 5.22 and the JSON of 203 target accessors with exact bounds about 0.3, so this is a regression
-// bound at the measured size, not the target (see spec, Sizes).
-TEST(ContainerRealData, Cow) { real_sequence("cow.glb", 6.0); }
+// The target for cow: 5.3 bpvf, one fifth of gltfpack -cc (measured 5.13, spec: Sizes).
+TEST(ContainerRealData, Cow) { real_sequence("cow.glb", 5.3); }
 
 }  // namespace
 }  // namespace strata
