@@ -13,6 +13,8 @@ option(STRATA_WERROR "Treat warnings as errors" OFF)
 option(STRATA_TESTS "Build the tests" ON)
 option(STRATA_BENCH "Build the benchmarks" ON)
 option(STRATA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STRATA_FUZZ "clang: instrument every module for libFuzzer + ASan + UBSan (scripts/fuzz.sh)" OFF)
+option(STRATA_SUBBUILDS "Build the extra stream_tool builds of tests/determinism and tests/fuzz" ON)
 
 # Warnings everywhere; -Werror in CI.
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
@@ -23,6 +25,12 @@ endif()
 add_compile_options(-ffp-contract=off)
 if(STRATA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(STRATA_FUZZ)
+  # Coverage for libFuzzer in every module; the harnesses add the libFuzzer main
+  # (tests/fuzz/harness). clang's "undefined" includes float-cast-overflow.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -40,6 +48,18 @@ if(STRATA_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+# The libFuzzer harnesses, whenever the compiler can link them (a clang with libclang-rt).
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -fsanitize=fuzzer)
+  check_cxx_source_compiles("#include <cstddef>
+#include <cstdint>
+extern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }" STRATA_HAVE_LIBFUZZER)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  if(STRATA_HAVE_LIBFUZZER)
+    add_subdirectory(tests/fuzz/harness)
+  endif()
 endif()
 if(STRATA_BENCH)
   find_package(benchmark REQUIRED)

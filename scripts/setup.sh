@@ -6,8 +6,10 @@ cd "$(dirname "$0")/.."
 
 DEBIAN_PACKAGES="build-essential cmake pkg-config libdraco-dev libtinygltf-dev libeigen3-dev \
   libgtest-dev libgmock-dev nlohmann-json3-dev libcli11-dev libbenchmark-dev libmeshoptimizer-dev \
-  gltfpack python3 emscripten chromium"
-# emscripten builds the WebAssembly decoder (web/build.sh); chromium runs the browser tests (tests/web).
+  gltfpack python3 emscripten chromium clang-14 libclang-rt-14-dev llvm-14"
+# emscripten builds the WebAssembly decoder (web/build.sh); chromium runs the browser tests (tests/web);
+# clang-14 with its runtime (libFuzzer, sanitizers) and llvm-14 build and run the fuzz harnesses
+# (scripts/fuzz.sh).
 
 missing=""
 for p in $DEBIAN_PACKAGES; do

@@ -6,7 +6,8 @@ file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 # Folders that only drive separately built tools link just what they use, so that they build while
 # an unrelated module is broken.
 set(STRATA_TEST_LINK_determinism strata_codec strata_synth)
-set(STRATA_TEST_LINK_fuzz strata_codec strata_synth)
+# tests/fuzz replays the libFuzzer regression inputs through every entry point: it links everything.
+set(STRATA_TEST_LINK_fuzz strata)
 foreach(dir ${test_dirs})
   if(IS_DIRECTORY ${dir})
     get_filename_component(mod ${dir} NAME)
@@ -31,6 +32,11 @@ foreach(dir ${test_dirs})
     endif()
   endif()
 endforeach()
+
+# The fuzz entry points (tests/fuzz/harness/entry_points.cpp), replayed by tests/fuzz.
+target_sources(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/entry_points.cpp)
+target_include_directories(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness)
+add_dependencies(test_fuzz strata_cli)  # the memory-cap test runs `strata decode --max-memory`
 
 # Extra builds of tools/stream_tool (-O0, -O3, clang, ASan) for tests/determinism and tests/fuzz.
 include(${CMAKE_CURRENT_SOURCE_DIR}/determinism/subbuilds.cmake)

@@ -32,6 +32,11 @@ struct EncodeOptions {
 // Throws Error on inconsistent input.
 Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const EncodeOptions& options);
 
+// Default cap on the memory a decode may use (bytes): the decoders refuse, with an Error naming
+// the need and the cap, any stream whose decoding would take more (spec/bitstream.md, "Resource
+// limits"). Far above what real sequences need (chicken, 3030 vertices: 2 MB streamed).
+constexpr uint64_t kDefaultMaxMemory = uint64_t(1) << 30;
+
 // One layer chunk as bytes the caller keeps alive.
 struct ChunkView {
   const uint8_t* data = nullptr;
@@ -44,9 +49,11 @@ struct ChunkView {
 class SequenceDecoder {
  public:
   // `layers` must be the decomposition of the connectivity with header.layer_count layers; the
-  // chunks (at least max_layer of them) and layers must outlive the decoder.
+  // chunks (at least max_layer of them) and layers must outlive the decoder. The decoder's own
+  // buffers never exceed max_memory bytes: the per-frame tables are checked here, each frame slot
+  // before it is allocated (Error "... memory cap ...").
   SequenceDecoder(const StreamHeader& header, const std::vector<ChunkView>& chunks, const Layers& layers,
-                  uint32_t max_layer);
+                  uint32_t max_layer, uint64_t max_memory = kDefaultMaxMemory);
   ~SequenceDecoder();
   SequenceDecoder(const SequenceDecoder&) = delete;
   SequenceDecoder& operator=(const SequenceDecoder&) = delete;
@@ -67,8 +74,18 @@ class SequenceDecoder {
   std::unique_ptr<State> state_;
 };
 
-// Convenience: all frames (F*V*3 floats, frame-major) of layers 1..max_layer.
-std::vector<float> decode_sequence(const Stream& stream, const Layers& layers, uint32_t max_layer);
+// Convenience: all frames (F*V*3 floats, frame-major) of layers 1..max_layer. max_memory caps the
+// output and the decoder's working memory together.
+std::vector<float> decode_sequence(const Stream& stream, const Layers& layers, uint32_t max_layer,
+                                   uint64_t max_memory = kDefaultMaxMemory);
+
+// Bytes a SequenceDecoder allocates before decoding (per-frame tables and per-vertex state) and
+// per frame slot (positions and local-frame memo): what the memory cap is checked against.
+uint64_t decoder_table_bytes(const StreamHeader& header);
+uint64_t decoder_slot_bytes(const StreamHeader& header);
+
+// The Error for a decode that would exceed its memory cap.
+[[noreturn]] void refuse_memory(uint64_t needed, uint64_t cap, const char* what);
 
 // Checks that a decomposition matches what a stream header says. Throws Error otherwise.
 void check_layers_match(const StreamHeader& header, const Layers& layers);

@@ -61,6 +61,7 @@ struct SequenceDecoder::State {
   std::vector<uint32_t> magnitude;
   size_t next_coded = 0;
   size_t peak_bytes = 0;
+  uint64_t max_memory = kDefaultMaxMemory;
   uint32_t next_display = 0;
   int32_t open_segment = -1;
 
@@ -77,6 +78,9 @@ struct SequenceDecoder::State {
       free_slots.pop_back();
       return s;
     }
+    // A corrupt frame order cannot make the decoder hold more frames than the cap allows.
+    const uint64_t need = uint64_t(working_bytes()) + decoder_slot_bytes(header);
+    if (need > max_memory) refuse_memory(need, max_memory, "frames the stream references");
     slots.emplace_back(size_t(header.vertex_count) * 3, 0);
     slot_local.emplace_back();
     return int32_t(slots.size() - 1);
@@ -139,7 +143,7 @@ struct SequenceDecoder::State {
 };
 
 SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<ChunkView>& chunks, const Layers& layers,
-                                 uint32_t max_layer)
+                                 uint32_t max_layer, uint64_t max_memory)
     : state_(new State) {
   State& s = *state_;
   check_header(header);
@@ -163,6 +167,12 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
   require(vertices * header.frame_count <= 4096 * (bytes + 16),
           "stream header claims " + std::to_string(header.frame_count) + " frames, more than its " + std::to_string(bytes) +
               " bytes can hold");
+
+  // The per-frame tables and one frame slot must fit the memory cap before anything is allocated.
+  s.max_memory = max_memory;
+  const uint64_t tables = decoder_table_bytes(header);
+  if (tables + decoder_slot_bytes(header) > max_memory)
+    refuse_memory(tables + decoder_slot_bytes(header), max_memory, "the decoder's tables");
 
   const uint32_t segments = segment_count(header.frame_count, header.keyframe_interval);
   for (uint32_t l = 0; l < max_layer; ++l) s.segments.push_back(split_chunk(chunks[l].data, chunks[l].size, segments));
@@ -214,11 +224,31 @@ bool SequenceDecoder::next(float* positions, uint32_t* frame_index) {
   return true;
 }
 
-std::vector<float> decode_sequence(const Stream& stream, const Layers& layers, uint32_t max_layer) {
+uint64_t decoder_table_bytes(const StreamHeader& h) {
+  // order, last_use, slot_of, emitted per frame; magnitude per vertex; the layer decoders.
+  return uint64_t(h.frame_count) * (sizeof(CodedFrame) + 4 + 4 + 1) + uint64_t(h.vertex_count) * 4 +
+         uint64_t(h.layer_count) * (sizeof(LayerDecoder) + size_t(kContextsPerLayer) * 72);
+}
+
+uint64_t decoder_slot_bytes(const StreamHeader& h) {
+  const uint64_t memo = h.predictor == PredictorMode::linear ? 0 : 1 + sizeof(LocalFrame);
+  return uint64_t(h.vertex_count) * (3 * sizeof(int32_t) + memo);
+}
+
+void refuse_memory(uint64_t needed, uint64_t cap, const char* what) {
+  auto mib = [](uint64_t b) { return std::to_string((b + (uint64_t(1) << 20) - 1) >> 20); };
+  throw Error(std::string("decoding needs more than the memory cap (") + what + ": " + mib(needed) + " MiB, cap " + mib(cap) +
+              " MiB; a larger cap: --max-memory / max_memory)");
+}
+
+std::vector<float> decode_sequence(const Stream& stream, const Layers& layers, uint32_t max_layer, uint64_t max_memory) {
   std::vector<ChunkView> chunks;
   for (const auto& c : stream.layer_chunks) chunks.push_back({c.data(), c.size()});
-  SequenceDecoder decoder(stream.header, chunks, layers, max_layer);
   const size_t frame_size = size_t(stream.header.vertex_count) * 3;
+  // The whole output is what the caller asked for: it must fit the cap beside the decoder.
+  const uint64_t output = uint64_t(stream.header.frame_count) * frame_size * sizeof(float);
+  if (output > max_memory) refuse_memory(output, max_memory, "all decoded frames");
+  SequenceDecoder decoder(stream.header, chunks, layers, max_layer, max_memory - output);
   // The output grows with the frames actually decoded. The header's frame count is bounded only
   // by 4096 vertex-frames per stream byte, so sizing the output from it up front would let a
   // corrupt header ask for 49152 bytes per stream byte before the decoder finds the data short.

@@ -79,6 +79,11 @@ EncodeResult encode_document(const gltf::Document& document, const ContainerOpti
 struct DecodeOptions {
   uint32_t max_layer = 0;  // 0: all layers; else layers 1..max_layer (coarser mesh, own connectivity)
   bool normals = true;     // regenerate NORMAL targets (when the primitive has a NORMAL attribute)
+  // Cap on the memory the decode takes (bytes): the input document's buffers, every primitive's
+  // decoded frames, the targets written into the output and the stream decoder's working memory.
+  // Checked from the declared counts before anything is allocated; a file that needs more is
+  // refused with an Error naming both numbers.
+  uint64_t max_memory = kDefaultMaxMemory;
 };
 
 // Standard glTF with float morph targets from a compressed document (one that

@@ -49,7 +49,15 @@ void refresh_min_max(gltf::Document& doc, int index) {
   detail::float_min_max(f.data(), info.count, info.components, &a["min"], &a["max"]);
 }
 
-void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptions& options) {
+// Bytes of the buffers a document holds.
+uint64_t buffer_bytes(const gltf::Document& doc) {
+  uint64_t b = 0;
+  for (const auto& buffer : doc.buffers) b += buffer.size();
+  return b;
+}
+
+// `budget`: the bytes of the memory cap not yet taken (by the input and earlier primitives).
+void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptions& options, uint64_t& budget) {
   json& prim = doc.json["meshes"][m]["primitives"][p];
   std::string where = doc.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
   std::string ew = where + ".extensions." + kExtensionName;
@@ -69,7 +77,8 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
   require(prim.contains("targets") && prim["targets"].is_array() && prim["targets"].size() + 1 == F,
           where + ": " + std::to_string(prim.contains("targets") ? prim["targets"].size() : 0) +
               " morph targets, the stream has " + std::to_string(F) + " frames (one target per frame after the first)");
-  require(prim.value("mode", 4) == 4, where + ": must be a triangle list (mode 4)");
+  require(!prim.contains("mode") || (prim["mode"].is_number_integer() && prim["mode"].get<int64_t>() == 4),
+          where + ": must be a triangle list (mode 4)");
   require(prim.contains("indices"), where + ": has no indices (Draco decoding should have given them)");
   std::vector<uint32_t> indices = gltf::read_indices(doc, prim["indices"].get<int>());
   require(indices.size() % 3 == 0, where + ": index count is not a multiple of 3");
@@ -85,10 +94,25 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
   }
   uint32_t max_layer = options.max_layer == 0 ? h.layer_count : std::min(options.max_layer, h.layer_count);
 
+  // Memory, from the header's counts before anything is allocated: the decoded frames (twice when
+  // cut down to fewer layers), and the POSITION (and NORMAL) targets written into the document,
+  // counted twice for the growth of the buffer they are appended to.
+  {
+    uint64_t kept_vertices = 0;
+    for (uint32_t l = 0; l < max_layer; ++l) kept_vertices += h.layer_vertex_counts[l];
+    const uint64_t frame_bytes = uint64_t(F) * V * 3 * sizeof(float);
+    const uint64_t kept_bytes = uint64_t(F) * kept_vertices * 3 * sizeof(float);
+    const bool normals = options.normals && prim["attributes"].contains("NORMAL");
+    const uint64_t output = kept_bytes * (normals ? 2 : 1);
+    const uint64_t need = frame_bytes + (max_layer < h.layer_count ? kept_bytes : 0) + 2 * output;
+    if (need > budget) refuse_memory(need, budget, "decoded frames and their morph targets");
+    budget -= output;  // what stays in the document after this primitive
+  }
+
   // All frames, streamed one at a time into the frame-major array the targets are cut from.
   std::vector<float> frames(F * size_t(V) * 3);
   {
-    SequenceDecoder decoder(h, ext.chunks, layers, max_layer);
+    SequenceDecoder decoder(h, ext.chunks, layers, max_layer, budget);
     std::vector<float> frame(size_t(V) * 3);
     uint32_t index = 0;
     size_t decoded = 0;
@@ -177,6 +201,9 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
 }  // namespace
 
 gltf::Document decode_document(const gltf::Document& document, const DecodeOptions& options) {
+  const uint64_t input = buffer_bytes(document);
+  if (input > options.max_memory) refuse_memory(input, options.max_memory, "the input document");
+  uint64_t budget = options.max_memory - input;
   gltf::Document doc = document;
   if (!is_compressed(doc)) return doc;
   if (doc.json.contains("meshes") && doc.json["meshes"].is_array())
@@ -186,7 +213,7 @@ gltf::Document decode_document(const gltf::Document& document, const DecodeOptio
       for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
         const json& prim = mesh["primitives"][p];
         if (prim.contains("extensions") && prim["extensions"].is_object() && prim["extensions"].contains(kExtensionName))
-          decode_primitive(doc, m, p, options);
+          decode_primitive(doc, m, p, options, budget);
       }
     }
   // Draco-decoded attributes (of every primitive, static ones too) are quantized values now:

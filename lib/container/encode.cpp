@@ -41,7 +41,8 @@ struct Encoded {
 Encoded run_codec(const MeshSequence& s, const Layers& layers, const EncodeOptions& o) {
   Encoded e;
   e.stream = encode_sequence(s, layers, o);
-  e.decoded = decode_sequence(e.stream, layers, e.stream.header.layer_count);
+  // Our own stream of a sequence already in memory: no cap beyond the machine's.
+  e.decoded = decode_sequence(e.stream, layers, e.stream.header.layer_count, std::numeric_limits<uint64_t>::max());
   size_t per_frame = size_t(s.vertex_count) * 3;
   std::vector<float> shown = viewer_frames(e.decoded, per_frame, s.frame_count());
   e.metrics = compare_positions(s.positions.data(), shown.data(), s.vertex_count, s.frame_count());

@@ -42,7 +42,11 @@ struct Document {
 Document read_document(const std::string& path);
 
 // Same from memory. base_dir resolves external .bin and image URIs; name is used in messages.
-Document parse_document(const uint8_t* data, size_t size, const std::string& base_dir, const std::string& name);
+// external_files = false: the file system is never touched, and a buffer whose URI is not a data:
+// URI is an error (for bytes from an untrusted source, e.g. the loader API: a URI such as
+// "/etc/passwd" must not pull a local file into the document).
+Document parse_document(const uint8_t* data, size_t size, const std::string& base_dir, const std::string& name,
+                        bool external_files = true);
 
 struct WriteOptions {
   // .gltf output only: embed the buffer as a base64 data: URI instead of writing a .bin beside it.

@@ -139,7 +139,7 @@ Container split_glb(const uint8_t* data, size_t size, const std::string& name) {
   return c;
 }
 
-void load_buffers(Document& doc, const Container& container, uint64_t input_bytes) {
+void load_buffers(Document& doc, const Container& container, uint64_t input_bytes, bool external_files) {
   const json& root = doc.json;
   size_t n = array_size(root, "buffers", doc.name);
   doc.buffers.resize(n);
@@ -162,6 +162,7 @@ void load_buffers(Document& doc, const Container& container, uint64_t input_byte
                 where + ": data: URI is not base64");
         bytes = detail::base64_decode(u, comma + 1, where);
       } else {
+        require(external_files, where + ": external buffer '" + u + "' (only data: URIs and the GLB BIN chunk are read here)");
         std::string path = detail::join_path(doc.base_dir, detail::uri_decode(u));
         bytes = detail::read_file(path, where);
       }
@@ -200,7 +201,8 @@ void check_accessors(const Document& doc) {
 
 }  // namespace
 
-Document parse_document(const uint8_t* data, size_t size, const std::string& base_dir, const std::string& name) {
+Document parse_document(const uint8_t* data, size_t size, const std::string& base_dir, const std::string& name,
+                        bool external_files) {
   Document doc;
   doc.name = name;
   doc.base_dir = base_dir;
@@ -219,7 +221,7 @@ Document parse_document(const uint8_t* data, size_t size, const std::string& bas
   const json* version = member(*asset, "version");
   require(version && version->is_string() && version->get<std::string>().compare(0, 2, "2.") == 0,
           name + ": asset.version is not 2.x");
-  load_buffers(doc, container, size);
+  load_buffers(doc, container, size, external_files);
   detail::check_buffer_views(doc);
   detail::decode_meshopt(doc);
   detail::decode_draco(doc);

@@ -84,6 +84,7 @@ struct File::Impl {
   gltf::Document doc;
   std::vector<Prim> prims;
   mutable std::vector<std::unique_ptr<Cursor>> cursors;  // one per primitive
+  uint64_t max_memory = OpenOptions{}.max_memory;
 };
 
 struct FrameDecoder::State {
@@ -123,8 +124,18 @@ std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const Buff
 
 void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::Impl& impl) {
   std::vector<uint8_t> bytes = inline_buffers(data, size, loader);
-  impl.doc = gltf::parse_document(bytes.data(), bytes.size(), "", "input");
+  impl.doc = gltf::parse_document(bytes.data(), bytes.size(), "", "input", /*external_files=*/false);
   gltf::Document& doc = impl.doc;
+  // What the open keeps beyond the input: decoded buffers (Draco, meshopt), then per primitive
+  // its frame 0, connectivity and decomposition (counted below as they are made).
+  uint64_t held = 0;
+  for (const auto& b : doc.buffers) held += b.size();
+  held = held > size ? held - size : 0;
+  auto take = [&](uint64_t amount, const char* what) {
+    if (held + amount > impl.max_memory) refuse_memory(held + amount, impl.max_memory, what);
+    held += amount;
+  };
+  take(0, "decoded buffers");
   require(container::is_compressed(doc), "the file does not use STRATA_morph_compression");
   for (const char* key : {"extensionsRequired"})
     if (doc.json.contains(key))
@@ -143,6 +154,8 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     p.header = ext.header;
     p.chunks = ext.chunks;
     const uint32_t V = p.header.vertex_count;
+    require(!prim.contains("mode") || (prim["mode"].is_number_integer() && prim["mode"].get<int64_t>() == 4),
+            where + ": must be a triangle list (mode 4)");
     require(prim.contains("indices"), where + ": has no indices");
     p.indices = gltf::read_indices(doc, prim["indices"].get<int>());
     require(p.indices.size() % 3 == 0, where + ": index count is not a multiple of 3");
@@ -152,6 +165,8 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     require(prim["attributes"].contains("POSITION") &&
                 gltf::accessor_info(doc, prim["attributes"]["POSITION"].get<int>()).count == V,
             where + ": POSITION count does not match the stream's vertex count");
+    // Decomposition: a few tens of bytes per vertex and index; frame 0 and the seam groups.
+    take(uint64_t(V) * (64 + 12) + uint64_t(p.indices.size()) * 48, "connectivity and decomposition");
     DecomposeOptions d;
     d.layer_count = int(p.header.layer_count);
     p.layers = decompose(p.indices.data(), p.indices.size(), V, d);
@@ -187,7 +202,7 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
   }
   // Frame 0 of every primitive (for normals' seam groups), now that the chunk views are final.
   for (File::Impl::Prim& p : impl.prims) {
-    SequenceDecoder decoder(p.header, p.chunks, p.layers, p.header.layer_count);
+    SequenceDecoder decoder(p.header, p.chunks, p.layers, p.header.layer_count, impl.max_memory);
     p.frame0.resize(size_t(p.header.vertex_count) * 3);
     uint32_t index = 0;
     require(decoder.next(p.frame0.data(), &index) && index == 0, "the stream does not start with frame 0");
@@ -229,25 +244,26 @@ File::~File() = default;
 File::File(File&&) noexcept = default;
 File& File::operator=(File&&) noexcept = default;
 
-Status File::open(const uint8_t* data, size_t size, const BufferLoader& loader, File* out) {
+Status File::open(const uint8_t* data, size_t size, const BufferLoader& loader, File* out, const OpenOptions& options) {
   if (!out) return Status::failure("no output File given");
   return guarded([&] {
     require(data != nullptr || size == 0, "no data");
     auto impl = std::make_shared<Impl>();
+    impl->max_memory = options.max_memory;
     build(data, size, loader, *impl);
     out->impl_ = std::move(impl);
   });
 }
 
 Status File::open(const uint8_t* data, size_t size, const std::map<std::string, std::vector<uint8_t>>& buffers,
-                  File* out) {
+                  File* out, const OpenOptions& options) {
   BufferLoader loader = [&buffers](const std::string& uri, std::vector<uint8_t>* bytes) {
     auto it = buffers.find(uri);
     if (it == buffers.end()) return false;
     *bytes = it->second;
     return true;
   };
-  return open(data, size, loader, out);
+  return open(data, size, loader, out, options);
 }
 
 size_t File::primitive_count() const { return impl_ ? impl_->prims.size() : 0; }
@@ -312,7 +328,7 @@ Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool
       // Not a continuation (first call, other layers, or backwards): from the stream start.
       c.decoder.reset();
       c.frame.resize(size_t(p.header.vertex_count) * 3);
-      c.decoder = std::make_unique<SequenceDecoder>(p.header, p.chunks, p.layers, l);
+      c.decoder = std::make_unique<SequenceDecoder>(p.header, p.chunks, p.layers, l, impl_->max_memory);
       c.max_layer = l;
       c.next_frame = 0;
     }
@@ -372,7 +388,7 @@ Status FrameDecoder::open(const File& file, size_t index, uint32_t max_layer, bo
     s->first = first;
     s->last = last == 0 ? p.header.frame_count : std::min(last, p.header.frame_count);
     s->frame.resize(size_t(p.header.vertex_count) * 3);
-    s->decoder = std::make_unique<SequenceDecoder>(p.header, p.chunks, p.layers, l);
+    s->decoder = std::make_unique<SequenceDecoder>(p.header, p.chunks, p.layers, l, file.impl_->max_memory);
     state_ = std::move(s);
   });
 }

@@ -34,6 +34,11 @@ extern "C" {
 
 strata_file* strata_open(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user, char* error,
                          size_t error_size) {
+  return strata_open_with_limit(data, size, callback, user, strata::OpenOptions{}.max_memory, error, error_size);
+}
+
+strata_file* strata_open_with_limit(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user,
+                                    uint64_t max_memory, char* error, size_t error_size) {
   strata_file* f = new (std::nothrow) strata_file;
   if (!f) {
     fail("out of memory", error, error_size);
@@ -48,7 +53,9 @@ strata_file* strata_open(const uint8_t* data, size_t size, strata_buffer_callbac
       bytes->assign(p, p + n);
       return true;
     };
-  strata::Status s = strata::File::open(data, size, loader, &f->file);
+  strata::OpenOptions options;
+  options.max_memory = max_memory;
+  strata::Status s = strata::File::open(data, size, loader, &f->file, options);
   if (!s) {
     fail(s.message, error, error_size);
     delete f;

@@ -31,6 +31,20 @@ function(strata_stream_tool_build target dir compiler flags)
     BUILD_ALWAYS ON)
 endfunction()
 
+# Without STRATA_SUBBUILDS (the sanitizer build, scripts/test-sanitize.sh, whose own build is
+# ASan + UBSan already) only the main stream_tool is built: tests/fuzz drives that one, and the
+# cross-build tests skip (the script compares its decoded bytes with the release build's instead).
+if(NOT STRATA_SUBBUILDS)
+  if(TARGET test_fuzz)
+    target_compile_definitions(test_fuzz PRIVATE STRATA_FUZZ_STREAM_TOOL="bin/stream_tool")
+    add_dependencies(test_fuzz stream_tool)
+  endif()
+  if(TARGET test_determinism)
+    add_dependencies(test_determinism stream_tool)
+  endif()
+  return()
+endif()
+
 set(_strata_fp "-ffp-contract=off")
 strata_stream_tool_build(determinism_O0 determinism-O0 ${CMAKE_CXX_COMPILER} "-O0 ${_strata_fp}")
 strata_stream_tool_build(determinism_O3 determinism-O3 ${CMAKE_CXX_COMPILER} "-O3 -march=native ${_strata_fp}")

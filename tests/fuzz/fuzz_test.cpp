@@ -19,7 +19,12 @@ using namespace strata_test;
 
 namespace {
 
-std::string tool() { return build_path("fuzz-asan/stream_tool"); }
+// The ASan + UBSan stream_tool: the fuzz-asan subbuild, or in a build that is sanitized as a
+// whole (STRATA_SUBBUILDS=OFF) the main one.
+#ifndef STRATA_FUZZ_STREAM_TOOL
+#define STRATA_FUZZ_STREAM_TOOL "fuzz-asan/stream_tool"
+#endif
+std::string tool() { return build_path(STRATA_FUZZ_STREAM_TOOL); }
 
 std::string env_or(const char* name, const std::string& fallback) {
   const char* v = std::getenv(name);

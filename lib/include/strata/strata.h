@@ -68,6 +68,15 @@ struct StaticMesh {
 
 class FrameDecoder;
 
+// Limits for files from untrusted sources.
+struct OpenOptions {
+  // Cap (bytes) on the memory opening the file takes beyond its own bytes, and on each
+  // FrameDecoder's working memory: a file whose declared counts need more is refused with a
+  // message naming the need and the cap. The default (1 GiB) is far above real sequences
+  // (a 3030-vertex, 400-frame sequence decodes in 2 MB).
+  uint64_t max_memory = uint64_t(1) << 30;
+};
+
 class File {
  public:
   File();
@@ -78,10 +87,11 @@ class File {
   // Opens a .glb or .gltf held in memory (the bytes are copied). External buffers of a .gltf come
   // from `loader` (may be empty for self-contained files; a GLB's extra external buffers are not
   // supported).
-  static Status open(const uint8_t* data, size_t size, const BufferLoader& loader, File* out);
+  static Status open(const uint8_t* data, size_t size, const BufferLoader& loader, File* out,
+                     const OpenOptions& options = {});
   // Same, external buffers from a map uri -> bytes.
   static Status open(const uint8_t* data, size_t size, const std::map<std::string, std::vector<uint8_t>>& buffers,
-                     File* out);
+                     File* out, const OpenOptions& options = {});
 
   size_t primitive_count() const;
   const PrimitiveInfo& primitive(size_t index) const;

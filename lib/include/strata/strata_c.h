@@ -35,6 +35,10 @@ typedef struct strata_primitive_info {
  * Returns NULL on failure. */
 strata_file* strata_open(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user, char* error,
                          size_t error_size);
+/* Same with a cap on memory (bytes; see strata::OpenOptions): a file whose declared counts need
+ * more, to open or to decode with one decoder, is refused. strata_open uses 1 GiB. */
+strata_file* strata_open_with_limit(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user,
+                                    uint64_t max_memory, char* error, size_t error_size);
 void strata_close(strata_file* file);
 
 size_t strata_primitive_count(const strata_file* file);

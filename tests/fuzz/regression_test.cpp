@@ -1,0 +1,99 @@
+// Replays the libFuzzer regression corpus: every file in tests/fuzz/regressions/<harness>/ goes
+// through the same entry point as in the harness (tests/fuzz/harness/entry_points.h) and must
+// end in a success or a strata::Error (the entry point returns), never in another exception; in
+// the sanitizer build (scripts/test-sanitize.sh) never in a memory error, UB or leak either.
+// Also checks that each entry point really decodes valid input, so a harness cannot silently
+// refuse everything (and fuzz nothing but its first check).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "../determinism/tool_runner.h"
+#include "codec/codec.h"
+#include "container/container.h"
+#include "entry_points.h"
+#include "gltf/sequence.h"
+#include "io/io.h"
+#include "layers/layers.h"
+#include "stream_meshes.h"
+#include "synth/synth.h"
+
+using namespace strata;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<uint8_t> as_bytes(const std::string& s) { return std::vector<uint8_t>(s.begin(), s.end()); }
+
+// A small compressed .glb, made the way the seed generator makes them.
+std::vector<uint8_t> compressed_glb(const std::string& work) {
+  container::ContainerOptions o;
+  o.codec.bits = 8;
+  o.codec.group_size = 2;
+  const container::EncodeResult r = container::encode_document(gltf::make_sequence_document(synth::cloth_sheet(4, 5)), o);
+  const std::string path = work + "/cloth.glb";
+  gltf::write_document(r.document, path, container::write_options());
+  return strata_test::read_bytes(path);
+}
+
+}  // namespace
+
+TEST(FuzzRegressions, EveryInputEndsInSuccessOrError) {
+  const fs::path root = fs::path(STRATA_SOURCE_DIR) / "tests" / "fuzz" / "regressions";
+  size_t replayed = 0;
+  for (const strata_fuzz::EntryPoint& e : strata_fuzz::kEntryPoints) {
+    const fs::path dir = root / e.name;
+    if (!fs::is_directory(dir)) continue;
+    std::vector<fs::path> files;
+    for (const auto& f : fs::directory_iterator(dir))
+      if (f.is_regular_file()) files.push_back(f.path());
+    std::sort(files.begin(), files.end());
+    for (const fs::path& f : files) {
+      const std::vector<uint8_t> bytes = strata_test::read_bytes(f.string());
+      EXPECT_NO_THROW(e.run(bytes.data(), bytes.size())) << e.name << ": " << f.filename().string();
+      ++replayed;
+    }
+  }
+  std::printf("replayed %zu regression inputs\n", replayed);
+  EXPECT_GT(replayed, 0u) << "no regression inputs under " << root;
+}
+
+TEST(FuzzRegressions, EntryPointsDecodeValidInput) {
+  const std::string work = strata_test::fresh_dir(strata_test::build_path("fuzz-work/entry_points"));
+  const std::vector<uint8_t> glb = compressed_glb(work);
+  // The glTF reader parses the compressed file, but leaves the sequence (a required extension it
+  // does not decode) to the container: refused. The plain file decodes.
+  EXPECT_FALSE(strata_fuzz::gltf(glb.data(), glb.size()));
+  gltf::write_document(gltf::make_sequence_document(synth::cloth_sheet(4, 5)), work + "/plain.glb");
+  const std::vector<uint8_t> plain = strata_test::read_bytes(work + "/plain.glb");
+  EXPECT_TRUE(strata_fuzz::gltf(plain.data(), plain.size()));
+  EXPECT_TRUE(strata_fuzz::container(glb.data(), glb.size()));
+  EXPECT_TRUE(strata_fuzz::c_api(glb.data(), glb.size()));
+  // A byte of the container's JSON changed to garbage: refused, not decoded.
+  std::vector<uint8_t> bad = glb;
+  bad[30] = '}';
+  EXPECT_FALSE(strata_fuzz::container(bad.data(), bad.size()));
+  EXPECT_FALSE(strata_fuzz::c_api(bad.data(), bad.size()));
+
+  const MeshSequence s = strata_fuzz::stream_mesh(1, 6);
+  const std::string obj = "\0" + io::format_obj(s, 0);
+  std::vector<uint8_t> text = as_bytes(obj);
+  text[0] = 0;
+  EXPECT_TRUE(strata_fuzz::mesh_text(text.data(), text.size()));
+  text.push_back('f');  // "f" without indices
+  EXPECT_FALSE(strata_fuzz::mesh_text(text.data(), text.size()));
+
+  const Layers layers = decompose(s.indices.data(), s.indices.size(), s.vertex_count, DecomposeOptions{});
+  EncodeOptions o;
+  o.bits = 8;
+  std::vector<uint8_t> stream = serialize(encode_sequence(s, layers, o));
+  for (uint8_t mode : {0x00, 0x81, 0x02}) {
+    std::vector<uint8_t> input = {1, mode};
+    input.insert(input.end(), stream.begin(), stream.end());
+    EXPECT_TRUE(strata_fuzz::stream(input.data(), input.size())) << int(mode);
+    input[0] = 0;  // another mesh's connectivity: a different vertex count, refused
+    EXPECT_FALSE(strata_fuzz::stream(input.data(), input.size())) << int(mode);
+  }
+}
