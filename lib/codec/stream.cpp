@@ -1,5 +1,6 @@
 #include "codec/stream.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -78,14 +79,19 @@ void check_header(const StreamHeader& h) {
   require(std::isfinite(h.error_bound) && h.error_bound >= double(largest) * h.step * 0.5,
           "stream error bound is below half its largest residual step");
   require(h.copies.size() < h.vertex_count, "stream copy table is larger than the mesh");
-  std::vector<uint8_t> is_copy(h.vertex_count, 0);
   for (size_t i = 0; i < h.copies.size(); ++i) {
     const VertexCopy& c = h.copies[i];
     require(c.vertex < h.vertex_count && c.source < h.vertex_count, "stream copy table names a vertex outside the mesh");
     require(i == 0 || h.copies[i - 1].vertex < c.vertex, "stream copy table is not in ascending vertex order");
-    is_copy[c.vertex] = 1;
   }
-  for (const VertexCopy& c : h.copies) require(!is_copy[c.source], "stream copy table: a copy's source is itself a copy");
+  // The table is sorted by vertex: a binary search tells whether a source is a copy. (Not a flag
+  // per vertex: the header's vertex count is not yet checked against any data here, and a
+  // 60-byte header must not make the parser allocate 4 GB.)
+  for (const VertexCopy& c : h.copies) {
+    auto it = std::lower_bound(h.copies.begin(), h.copies.end(), c.source,
+                               [](const VertexCopy& a, uint32_t v) { return a.vertex < v; });
+    require(it == h.copies.end() || it->vertex != c.source, "stream copy table: a copy's source is itself a copy");
+  }
 }
 
 std::vector<uint8_t> serialize_header(const StreamHeader& h, const std::vector<uint64_t>& chunk_sizes) {

@@ -161,3 +161,25 @@ TEST(DecodeBounds, ContainerLoaderAndCliTakeAMemoryCap) {
   run = strata_test::run(cli + " decode " + path + " -o " + work + "/out.glb");
   EXPECT_EQ(run.status, 0) << run.output;
 }
+
+// A header that claims 2^32 - 1 vertices (one layer) is self-consistent on its own; parsing and
+// checking it must not allocate anything per claimed vertex (it once allocated a 4 GB flag table
+// for the copy check). The decoder then refuses it against the data.
+TEST(DecodeBounds, HugeVertexCountInTheHeaderIsNotAllocated) {
+  const MeshSequence s = synth::cloth_sheet(4, 3);
+  DecomposeOptions one;
+  one.layer_count = 1;
+  const Layers layers = decompose(s.indices.data(), s.indices.size(), s.vertex_count, one);
+  std::vector<uint8_t> bytes = serialize(encode_sequence(s, layers, EncodeOptions{}));
+  // V at byte 8, the one layer's vertex count at byte 32 (spec/bitstream.md 3).
+  for (size_t at : {size_t(8), size_t(32)})
+    for (size_t i = 0; i < 4; ++i) bytes[at + i] = 0xff;
+  largest_allocation = 0;
+  size_t header_size = 0;
+  const StreamHeader h = parse_header(bytes.data(), bytes.size(), &header_size, nullptr);
+  EXPECT_EQ(h.vertex_count, 0xffffffffu);
+  EXPECT_LT(largest_allocation.load(), size_t(1) << 16);
+  const Stream stream = parse_stream(bytes.data(), bytes.size());
+  EXPECT_THROW(decode_sequence(stream, layers, 1), Error);
+  EXPECT_LT(largest_allocation.load(), size_t(1) << 20);
+}

@@ -7,13 +7,16 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include "../determinism/tool_runner.h"
 #include "codec/codec.h"
+#include "common/error.h"
 #include "container/container.h"
 #include "entry_points.h"
+#include "gltf/document.h"
 #include "gltf/sequence.h"
 #include "io/io.h"
 #include "layers/layers.h"
@@ -96,4 +99,23 @@ TEST(FuzzRegressions, EntryPointsDecodeValidInput) {
     input[0] = 0;  // another mesh's connectivity: a different vertex count, refused
     EXPECT_FALSE(strata_fuzz::stream(input.data(), input.size())) << int(mode);
   }
+}
+
+// Bytes from an untrusted source never pull in a local file: with external_files = false (the
+// loader API and the harnesses) a buffer URI that is not a data: URI is an error, even when the
+// file exists; read_document's default still resolves it.
+TEST(FuzzRegressions, UntrustedDocumentsDoNotReadLocalFiles) {
+  const std::string work = strata_test::fresh_dir(strata_test::build_path("fuzz-work/external"));
+  { std::ofstream(work + "/secret.bin", std::ios::binary) << std::string(16, 'x'); }
+  const std::string text = R"({"asset":{"version":"2.0"},"buffers":[{"uri":")" + work +
+                           R"(/secret.bin","byteLength":16}]})";
+  const auto* data = reinterpret_cast<const uint8_t*>(text.data());
+  try {
+    gltf::parse_document(data, text.size(), "", "untrusted.gltf", /*external_files=*/false);
+    ADD_FAILURE() << "the external buffer was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("external buffer"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(gltf::parse_document(data, text.size(), "", "trusted.gltf").buffers.at(0).size(), 16u);
+  EXPECT_FALSE(strata_fuzz::c_api(data, text.size()));
 }
