@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Regenerates results/README.md and the rate-distortion plots in results/ from measurements.
 
-Usage: scripts/results.py [--strata build/bin/strata] [--data ../shared/data] [--quick]
+Usage: scripts/results.py [--strata build/bin/strata] [--data ../shared/data] [--quick] [--only all|web|speed]
 
 Runs `strata bench --json` over a quantization sweep for each coder mode on the paper's
 sequences (Chicken, Cow), interpolates bpvf at the paper's KG points (log-KG linear), and
@@ -143,16 +143,62 @@ def machine():
     return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
 
 
+SPEED_RUNS = [("chicken", 12, ["--order", "hier", "--predictor", "auto"]),
+              ("chicken", 12, ["--order", "hier", "--predictor", "linear"]),
+              ("cow", 9, ["--order", "hier", "--predictor", "auto"]),
+              ("cow", 9, ["--order", "hier", "--predictor", "linear"]),
+              ("dance", 11, ["--order", "hier", "--predictor", "auto"]),
+              ("dance", 11, ["--order", "hier", "--predictor", "linear"])]
+SPEED_REPEAT = 5
+
+
+def speed_section(a):
+    """The speed table: one thread, best of SPEED_REPEAT runs of `strata bench`."""
+    lines = [f"## Speed (one thread, best of {SPEED_REPEAT} runs)", "",
+             f"Measured {datetime.date.today()}. Load average when the speed runs started: {os.getloadavg()[0]:.1f} "
+             "(on a shared machine, times are", "upper bounds of the true cost).", "",
+             "| sequence | mode | bpvf | KG | encode (M vertex-frames/s) | decode (M vertex-frames/s) | streamed decode memory |",
+             "|---|---|---|---|---|---|---|"]
+    for name, q, flags in SPEED_RUNS:
+        path = os.path.join(a.data, name + ".glb")
+        if not os.path.exists(path):
+            continue
+        r = bench(a.strata, path, flags, q, repeat=SPEED_REPEAT)
+        lines.append(f"| {name} | {' '.join(flags)} -q {q} | {r['bpvf']:.2f} | {r['kg']:.4f} | "
+                     f"{r['encode_vertex_frames_per_second'] / 1e6:.2f} | {r['decode_vertex_frames_per_second'] / 1e6:.2f} | "
+                     f"{r['streamed_decode_peak_bytes'] / 1024:.0f} KiB |")
+    lines.append("")
+    lines += ["The last column is the decoder's own peak working memory for a streamed decode (frame slots,",
+              "local-frame memos, models; one output frame buffer is the caller's): O(V), independent of F.", ""]
+    return lines
+
+
+def replace_speed_section(readme, lines):
+    """Splices a new speed section into an existing results page (for --only speed)."""
+    text = open(readme).read()
+    begin = text.index("## Speed (")
+    end = text.find("\n## ", begin)
+    end = len(text) if end < 0 else end + 1
+    with open(readme, "w") as f:
+        f.write(text[:begin] + "\n".join(lines) + "\n" + text[end:])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--strata", default=os.path.join(ROOT, "build", "bin", "strata"))
     ap.add_argument("--data", default=os.path.join(ROOT, "..", "shared", "data"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results"))
     ap.add_argument("--quick", action="store_true", help="fewer sweep points (for a smoke run)")
-    ap.add_argument("--only", choices=["all", "web"], default="all",
-                    help="web: regenerate only results/web.md (the WASM throughput)")
+    ap.add_argument("--only", choices=["all", "web", "speed"], default="all",
+                    help="web: regenerate only results/web.md (the WASM throughput); speed: re-measure only the "
+                         "speed table of results/README.md")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
+    if a.only == "speed":
+        readme = os.path.join(a.out, "README.md")
+        replace_speed_section(readme, speed_section(a))
+        print(readme)
+        return
     web_results(os.path.dirname(os.path.dirname(a.strata)), a.out)
     if a.only == "web":
         print(os.path.join(a.out, "web.md"))
@@ -208,26 +254,7 @@ def main():
         bits_at = min(curves["HB"], key=lambda p: abs(math.log(p["kg"] / kg_target)))
         lines += [f"Speed of HB near KG {kg_target} (KG {bits_at['kg']:.4f}, {bits_at['bpvf']:.2f} bpvf): "
                   f"see the speed table below.", ""]
-    # Speed table
-    lines += ["## Speed (one thread, best of 3 runs)", "",
-              f"Load average when the speed runs started: {os.getloadavg()[0]:.1f} (on a shared machine, times are", "upper bounds of the true cost).", "",
-              "| sequence | mode | bpvf | KG | encode (M vertex-frames/s) | decode (M vertex-frames/s) | streamed decode memory |", "|---|---|---|---|---|---|---|"]
-    for name, q, flags in [("chicken", 12, ["--order", "hier", "--predictor", "auto"]),
-                           ("chicken", 12, ["--order", "hier", "--predictor", "linear"]),
-                           ("cow", 9, ["--order", "hier", "--predictor", "auto"]),
-                           ("cow", 9, ["--order", "hier", "--predictor", "linear"]),
-                           ("dance", 11, ["--order", "hier", "--predictor", "auto"]),
-                           ("dance", 11, ["--order", "hier", "--predictor", "linear"])]:
-        path = os.path.join(a.data, name + ".glb")
-        if not os.path.exists(path):
-            continue
-        r = bench(a.strata, path, flags, q, repeat=3)
-        lines.append(f"| {name} | {' '.join(flags)} -q {q} | {r['bpvf']:.2f} | {r['kg']:.4f} | "
-                     f"{r['encode_vertex_frames_per_second'] / 1e6:.2f} | {r['decode_vertex_frames_per_second'] / 1e6:.2f} | "
-                     f"{r['streamed_decode_peak_bytes'] / 1024:.0f} KiB |")
-    lines.append("")
-    lines += ["The last column is the decoder's own peak working memory for a streamed decode (frame slots,",
-              "local-frame memos, models; one output frame buffer is the caller's): O(V), independent of F.", ""]
+    lines += speed_section(a)
     # Layer decomposition speed (Google Benchmark).
     bench_bin = os.path.join(os.path.dirname(a.strata), "strata_bench")
     if os.path.exists(bench_bin):

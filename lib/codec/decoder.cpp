@@ -24,16 +24,29 @@ struct DecoderIo {
   std::vector<LayerDecoder>& layers;
   int32_t step;  // residual step of the frame's temporal level, grid units
 
-  int32_t code(uint32_t layer, int ctx, size_t, int32_t prediction, int32_t& value) {
-    LayerDecoder& d = layers[layer];
-    const int32_t r = d.residuals.decode(d.rc, ctx);
-    int64_t v = int64_t(prediction) + int64_t(step) * r;
-    if (v > kGridLimit || v < -int64_t(kGridLimit)) {  // only a corrupt stream gets here
-      d.rc.mark_corrupt();
-      v = 0;
+  // Reads the residuals of one layer with a local copy of its range decoder, so that the decoder
+  // state stays in registers over the layer instead of going through memory at every decision.
+  struct Coder {
+    RangeDecoder rc;
+    ResidualCoder& residuals;
+    int32_t step;
+    int32_t code(int ctx, size_t, int32_t prediction, int32_t& value) {
+      const int32_t r = residuals.decode(rc, ctx);
+      int64_t v = int64_t(prediction) + int64_t(step) * r;
+      if (v > kGridLimit || v < -int64_t(kGridLimit)) {  // only a corrupt stream gets here
+        rc.mark_corrupt();
+        v = 0;
+      }
+      value = int32_t(v);
+      return r;
     }
-    value = int32_t(v);
-    return r;
+  };
+  template <class Body>
+  void code_layer(uint32_t layer, Body body) {
+    LayerDecoder& d = layers[layer];
+    Coder coder{d.rc, d.residuals, step};
+    body(coder);
+    d.rc = coder.rc;
   }
   template <class Cost>
   int choose(uint32_t layer, Cost) {
@@ -54,11 +67,12 @@ struct SequenceDecoder::State {
   std::vector<int32_t> slot_of;      // per frame: slot holding it, or -1
   std::vector<uint8_t> emitted;      // per frame
   std::vector<std::vector<int32_t>> slots;
-  std::vector<LocalFrameCache> slot_local;  // local-frame memo of each slot's frame
+  std::vector<FrameMemo> slot_memo;  // ring sums and local frames of each slot's frame
   std::vector<int32_t> free_slots;
   std::vector<uint32_t> live;        // frames held in slots
   std::vector<LayerDecoder> decoders;
   std::vector<uint32_t> magnitude;
+  TraversalScratch scratch;
   size_t next_coded = 0;
   size_t peak_bytes = 0;
   uint64_t max_memory = kDefaultMaxMemory;
@@ -82,7 +96,7 @@ struct SequenceDecoder::State {
     const uint64_t need = uint64_t(working_bytes()) + decoder_slot_bytes(header);
     if (need > max_memory) refuse_memory(need, max_memory, "frames the stream references");
     slots.emplace_back(size_t(header.vertex_count) * 3, 0);
-    slot_local.emplace_back();
+    slot_memo.emplace_back();
     return int32_t(slots.size() - 1);
   }
 
@@ -92,16 +106,15 @@ struct SequenceDecoder::State {
     const int32_t slot = take_slot();
     slot_of[cf.frame] = slot;
     live.push_back(cf.frame);
-    const bool memo = header.predictor != PredictorMode::linear;
-    if (memo) slot_local[size_t(slot)].reset(header.vertex_count);
+    slot_memo[size_t(slot)].reset(header.vertex_count, header.layer_count);
     auto data = [&](int32_t frame) {
       if (frame < 0) return FrameData{};
       const size_t s = size_t(slot_of[size_t(frame)]);
-      return FrameData{slots[s].data(), memo ? &slot_local[s] : nullptr};
+      return FrameData{slots[s].data(), &slot_memo[s]};
     };
-    FrameRefs f{slots[size_t(slot)].data(), memo ? &slot_local[size_t(slot)] : nullptr, data(cf.past), data(cf.future)};
+    FrameRefs f{slots[size_t(slot)].data(), &slot_memo[size_t(slot)], data(cf.past), data(cf.future)};
     DecoderIo io{decoders, header.level_step(cf.level)};
-    code_frame(*layers, header.predictor, cf, f, max_layer, magnitude.data(), io);
+    code_frame(*layers, header.predictor, cf, f, max_layer, magnitude.data(), scratch, io);
     for (uint32_t l = 0; l < max_layer; ++l)
       if (decoders[l].rc.overrun())
         throw Error("stream corrupt or truncated: layer " + std::to_string(l + 1) + " chunk ends early or holds invalid data (frame " +
@@ -122,7 +135,9 @@ struct SequenceDecoder::State {
     size_t b = order.capacity() * sizeof(CodedFrame) + last_use.capacity() * 4 + slot_of.capacity() * 4 +
                emitted.capacity() + magnitude.capacity() * 4 + decoders.capacity() * sizeof(LayerDecoder);
     for (const auto& s : slots) b += s.capacity() * sizeof(int32_t);
-    for (const auto& c : slot_local) b += c.bytes();
+    for (const auto& m : slot_memo) b += m.bytes();
+    for (const auto& p : scratch.prediction) b += p.capacity() * sizeof(int32_t);
+    b += scratch.context.capacity();
     for (const auto& d : decoders) b += size_t(d.residuals.contexts()) * ResidualCoder::kModelsPerSet * sizeof(BitModel);
     return b;
   }

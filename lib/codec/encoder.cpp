@@ -37,25 +37,35 @@ struct EncoderIo {
   double bound = 0.5;
   double lambda = 0;
 
-  int32_t code(uint32_t layer, int ctx, size_t index, int32_t prediction, int32_t& value) {
-    LayerEncoder& e = layers[layer];
-    // The reconstruction is prediction + step * r: r is the nearest lattice point to the original
-    // (within step/2 <= bound). With RDO the point one step nearer the prediction may be taken when
-    // it is still within the bound and the bits it saves are worth more than the squared error it
-    // adds. The decoder never knows: it reads a residual.
-    const double offset = target[index] - double(prediction);
-    int32_t r = int32_t(std::floor(offset / step + 0.5));
-    if (lambda > 0 && r != 0) {
-      const int32_t nearer = r > 0 ? r - 1 : r + 1;
-      const double e0 = offset - double(r) * step, e1 = offset - double(nearer) * step;
-      const double r0 = e.residuals.cost_bits_q8(r, ctx), r1 = e.residuals.cost_bits_q8(nearer, ctx);
-      if (std::fabs(e1) <= bound && e1 * e1 + lambda * r1 * (1.0 / 256) < e0 * e0 + lambda * r0 * (1.0 / 256)) r = nearer;
+  // Writes the residuals of one layer.
+  struct Coder {
+    LayerEncoder& e;
+    const EncoderIo& io;
+    int32_t code(int ctx, size_t index, int32_t prediction, int32_t& value) {
+      // The reconstruction is prediction + step * r: r is the nearest lattice point to the
+      // original (within step/2 <= bound). With RDO the point one step nearer the prediction may
+      // be taken when it is still within the bound and the bits it saves are worth more than the
+      // squared error it adds. The decoder never knows: it reads a residual.
+      const int32_t step = io.step;
+      const double offset = io.target[index] - double(prediction);
+      int32_t r = int32_t(std::floor(offset / step + 0.5));
+      if (io.lambda > 0 && r != 0) {
+        const int32_t nearer = r > 0 ? r - 1 : r + 1;
+        const double e0 = offset - double(r) * step, e1 = offset - double(nearer) * step;
+        const double r0 = e.residuals.cost_bits_q8(r, ctx), r1 = e.residuals.cost_bits_q8(nearer, ctx);
+        if (std::fabs(e1) <= io.bound && e1 * e1 + io.lambda * r1 * (1.0 / 256) < e0 * e0 + io.lambda * r0 * (1.0 / 256)) r = nearer;
+      }
+      const int64_t v = int64_t(prediction) + int64_t(step) * r;
+      require(v >= -int64_t(kGridLimit) && v <= int64_t(kGridLimit), "quantization step too small for the extent of the mesh (grid limit 2^30)");
+      value = int32_t(v);
+      e.residuals.encode(e.rc, r, ctx);
+      return r;
     }
-    const int64_t v = int64_t(prediction) + int64_t(step) * r;
-    require(v >= -int64_t(kGridLimit) && v <= int64_t(kGridLimit), "quantization step too small for the extent of the mesh (grid limit 2^30)");
-    value = int32_t(v);
-    e.residuals.encode(e.rc, r, ctx);
-    return r;
+  };
+  template <class Body>
+  void code_layer(uint32_t layer, Body body) {
+    Coder coder{layers[layer], *this};
+    body(coder);
   }
   // value - prediction in grid units; the predictor choice costs the residual it would code.
   uint32_t cost(uint32_t layer, int ctx, int32_t offset) {
@@ -128,35 +138,36 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
   std::vector<LayerEncoder> enc(h.layer_count);
   EncoderIo io{enc};
   std::vector<uint32_t> magnitude(h.vertex_count, 0);
-  // Local-frame memos of the frames still referenced, freed after their last use.
-  std::map<uint32_t, LocalFrameCache> local;
+  // Memos (ring sums, local frames) of the frames still referenced, freed after their last use.
+  std::map<uint32_t, FrameMemo> memo;
+  TraversalScratch scratch;
   std::map<uint32_t, size_t> last_use;
   for (size_t i = begin; i < end; ++i) {
     last_use[order[i].frame] = i;
     if (order[i].past >= 0) last_use[uint32_t(order[i].past)] = i;
     if (order[i].future >= 0) last_use[uint32_t(order[i].future)] = i;
   }
-  const bool memo = h.predictor != PredictorMode::linear;
   auto data = [&](int32_t frame) {
     if (frame < 0) return FrameData{};
-    return FrameData{grid.data() + size_t(frame) * frame_size, memo ? &local[uint32_t(frame)] : nullptr};
+    return FrameData{grid.data() + size_t(frame) * frame_size, &memo.at(uint32_t(frame))};
   };
   std::vector<double> target(frame_size);
   io.target = target.data();
   io.bound = double(kGridPerBound);
   for (size_t i = begin; i < end; ++i) {
     const CodedFrame& cf = order[i];
-    if (memo) local[cf.frame].reset(h.vertex_count);
-    FrameRefs f{grid.data() + cf.frame * frame_size, memo ? &local[cf.frame] : nullptr, data(cf.past), data(cf.future)};
+    FrameMemo& cur_memo = memo[cf.frame];
+    cur_memo.reset(h.vertex_count, h.layer_count);
+    FrameRefs f{grid.data() + cf.frame * frame_size, &cur_memo, data(cf.past), data(cf.future)};
     const float* x = sequence.frame(cf.frame);
     for (size_t k = 0; k < frame_size; ++k) target[k] = double(x[k]) / h.step;
     io.step = h.level_step(cf.level);
     // Frames no other frame predicts from (the finest B level) can afford coarser
     // decisions: their errors do not propagate.
     io.lambda = (last_use[cf.frame] == i ? lambda * kLeafLambdaFactor : lambda) * (kGridPerBound * kGridPerBound);
-    code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), io);
+    code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), scratch, io);
     for (int32_t used : {int32_t(cf.frame), cf.past, cf.future})
-      if (used >= 0 && last_use[uint32_t(used)] == i) local.erase(uint32_t(used));
+      if (used >= 0 && last_use[uint32_t(used)] == i) memo.erase(uint32_t(used));
   }
   std::vector<std::vector<uint8_t>> out;
   for (auto& e : enc) out.push_back(e.rc.finish());

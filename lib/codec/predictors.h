@@ -1,4 +1,4 @@
-// Vertex predictors of the layered predictive coder (paper section 3.2).
+// Vertex predictors of the layered predictive coder (paper section 3.2; spec/bitstream.md 7).
 //
 // Positions live on the quantization grid as int32 (see quantizer.h); a predictor reads
 // reconstructed grid positions of the vertex's prediction neighbourhood N (its ring) in the
@@ -6,11 +6,19 @@
 // pure function of those integers: encoder and decoder call the same code on the same integers,
 // and the arithmetic is fixed (+ - * / sqrt in double, in one order, no FMA), so predictions are
 // bit-identical everywhere.
+//
+// A vertex of layer l > 1 is predicted from its ring only, and the ring lies in coarser layers:
+// all predictions of such a layer are known before any of its vertices is coded. So they are
+// computed for the whole layer at once (predict_layer), in flat loops over the layer's vertices.
+// The base layer's neighbourhoods lie in the base layer itself, so it is predicted vertex by
+// vertex (predict_base_vertex), interleaved with coding.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
-#include "codec/local_frames.h"
+#include "codec/frame_memo.h"
+#include "layers/layers.h"
 
 namespace strata {
 
@@ -18,11 +26,32 @@ namespace strata {
 // in an int32 with room to spare.
 constexpr int32_t kGridLimit = 1 << 30;
 
-// One frame of grid positions (xyz interleaved, 3 per vertex) and, optionally, the memo of its
-// local frames (null: compute every time).
+// Predictor of a layer in a frame.
+constexpr int kPredictIntra = 0;   // intra frames: the mean of N in the current frame
+constexpr int kPredictLinear = 1;  // motion vector averaging
+constexpr int kPredictPatch = 2;   // non-linear, rotation compensating
+
+// One frame of grid positions (xyz interleaved, 3 per vertex) and its memo (ring sums of every
+// vertex coded so far, local frames of some layers).
 struct FrameData {
   const int32_t* grid = nullptr;
-  LocalFrameCache* local = nullptr;
+  FrameMemo* memo = nullptr;
+};
+
+// The frames a coded frame reads: cur is being coded; past/future are reconstructed references
+// (null grids when absent).
+struct FrameRefs {
+  int32_t* cur;
+  FrameMemo* cur_memo;
+  FrameData past;
+  FrameData future;
+};
+
+// The vertices of one layer in coding order, and the coding position (memo index) of the first.
+struct LayerSpan {
+  const uint32_t* vertices = nullptr;
+  uint32_t count = 0;
+  size_t first = 0;
 };
 
 struct Neighbourhood {
@@ -30,26 +59,30 @@ struct Neighbourhood {
   uint32_t count = 0;
 };
 
-// Intra: the mean of N in the current frame (the origin when N is empty).
-void predict_intra(const int32_t* cur, Neighbourhood n, int32_t out[3]);
+inline Neighbourhood neighbourhood(const Layers& layers, uint32_t v) {
+  return {layers.neighbours_begin(v), layers.neighbour_count(v)};
+}
 
-// Linear, "motion vector averaging": p_ref(v) + mean_cur(N) - mean_ref(N). With N empty: p_ref(v).
-void predict_linear(const int32_t* cur, const int32_t* ref, uint32_t v, Neighbourhood n, int32_t out[3]);
+// Layer > 1 (its rings in coarser layers, all coded): the ring sums of all its vertices in the
+// current frame, into f.cur_memo. Must run before predict_layer.
+void compute_ring_sums(const Layers& layers, LayerSpan span, const FrameRefs& f);
 
-// Bi-directional linear: the average of the predictions from past and future, rounded once.
-void predict_linear_bi(const int32_t* cur, const int32_t* past, const int32_t* future, uint32_t v, Neighbourhood n,
-                       int32_t out[3]);
+// Layer > 1: the predictions of all its vertices with predictor `mode`, 3 per vertex in span
+// order. Patch needs the layer's local frames in the current and reference frames and computes
+// the missing ones into the memos.
+//   intra:  round(S_cur / n) (the origin when N is empty)
+//   linear: p_ref(v) + (S_cur - S_ref) / n (p_ref(v) when N is empty); B frames average the
+//           predictions from past and future, rounded once
+//   patch:  mean_cur(N) + R_cur R_ref^T (p_ref(v) - mean_ref(N)), where R_t is the local frame of
+//           the ring in frame t: z the ring normal (Newell's method over the ring in its
+//           counter-clockwise order), x the direction to the first ring vertex projected into the
+//           ring's plane, y = z x x. Where |N| < 3 or a local frame is degenerate, that direction
+//           uses the linear prediction instead.
+void predict_layer(int mode, const Layers& layers, uint32_t layer, LayerSpan span, const FrameRefs& f, int32_t* out);
 
-// Non-linear, "patch": mean_cur(N) + R_cur R_ref^T (p_ref(v) - mean_ref(N)), where R_t is the
-// local frame of the ring in frame t: z the ring normal (Newell's method over the ring in its
-// counter-clockwise order), x the direction to the first ring vertex projected into the ring's
-// plane, y = z x x. Where |N| < 3 or a local frame is degenerate, that direction uses the linear
-// prediction instead (both sides decide this from the same integers).
-void predict_patch(FrameData cur, FrameData ref, uint32_t v, Neighbourhood n, int32_t out[3]);
-void predict_patch_bi(FrameData cur, FrameData past, FrameData future, uint32_t v, Neighbourhood n, int32_t out[3]);
-
-// The local frame of N in one frame; false when |N| < 3 or degenerate. Exposed for tests.
-bool compute_local_frame(const int32_t* grid, Neighbourhood n, LocalFrame& out);
+// Base layer, vertex v at coding position k (its neighbourhood n coded already): stores its ring
+// sum in the current frame's memo and returns the prediction (mode intra or linear).
+void predict_base_vertex(int mode, const FrameRefs& f, uint32_t v, size_t k, Neighbourhood n, int32_t out[3]);
 
 // Rounds to the nearest integer, halves up (floor(x + 0.5)), saturating to +-kGridLimit.
 // No libm call: truncate toward zero, then step down for negative non-integers; exact.

@@ -4,21 +4,31 @@
 // reads a residual and forms the position. So the two cannot drift apart.
 //
 // Io must provide:
-//   int32_t code(uint32_t layer, int ctx, size_t index, int32_t prediction, int32_t& value);
-//       (index = 3 * vertex + axis within the frame)
-//       encoder: residual = value - prediction (it may first move value, see encoder.cpp),
-//                write it, return it;
-//       decoder: read residual, value = prediction + residual, return it.
+//   template <class Body> void code_layer(uint32_t layer, Body body);
+//       calls body(coder) once, with the coder of the layer's residuals, which provides
+//         int32_t code(int ctx, size_t index, int32_t prediction, int32_t& value);
+//             (index = 3 * vertex + axis within the frame)
+//             encoder: residual = value - prediction (it may first move value, see encoder.cpp),
+//                      write it, return it;
+//             decoder: read residual, value = prediction + residual, return it.
+//       (A coder lives for one layer of one frame, so the decoder keeps its range decoder in
+//       registers over the whole layer.)
 //   template <class Cost> int choose(uint32_t layer, Cost cost);
 //       the predictor (kPredictLinear or kPredictPatch) of a layer > 1 in adaptive mode;
 //       encoder: evaluate cost(mode) (bits in 1/256) for both, pick the smaller, write it;
 //       decoder: read it.
 //   uint32_t cost(uint32_t layer, int ctx, int32_t residual);   (encoders only)
 //       the cost of a residual in 1/256 bits with the current models, without adapting them.
+//
+// Order of work in a frame: the base layer vertex by vertex (its neighbourhoods lie in the base
+// layer itself); then each finer layer in two phases: first the predictions and contexts of all
+// its vertices (they read coarser layers only, see predictors.h), then its residuals in one tight
+// sequential loop. The coded bytes are those of the vertex-by-vertex order of spec/bitstream.md.
 #pragma once
 
 #include <cstdint>
 #include <cstdlib>
+#include <vector>
 
 #include "codec/frame_order.h"
 #include "codec/predictors.h"
@@ -27,25 +37,13 @@
 
 namespace strata {
 
-constexpr int kPredictIntra = 0;
-constexpr int kPredictLinear = 1;
-constexpr int kPredictPatch = 2;
-
 // Entropy contexts of a layer: 3 axes x kMagnitudeClasses classes of the neighbourhood's
 // residual magnitude (plus one class for an empty neighbourhood).
 constexpr int kMagnitudeClasses = 8;
 // The y and z residuals also see how large the vertex's earlier axes were (kAxisClasses classes).
 constexpr int kAxisClasses = 3;
-constexpr int kContextsPerLayer = (kMagnitudeClasses + 1) * (1 + 2 * kAxisClasses);
-
-// The frames a coded frame reads: cur is being coded (written by the decoder); past/future are
-// reconstructed references (null grids when absent), each with the memo of its local frames.
-struct FrameRefs {
-  int32_t* cur;
-  LocalFrameCache* cur_local;
-  FrameData past;
-  FrameData future;
-};
+constexpr int kContextsPerAxisSet = 1 + 2 * kAxisClasses;
+constexpr int kContextsPerLayer = (kMagnitudeClasses + 1) * kContextsPerAxisSet;
 
 // Activity class of a vertex: from the mean residual magnitude (|rx|+|ry|+|rz|) of its
 // neighbourhood in this frame, all of which is already coded. Returns kMagnitudeClasses for an
@@ -63,73 +61,110 @@ inline int magnitude_class(const uint32_t* magnitude, Neighbourhood n) {
   return c;
 }
 
-inline void predict(int mode, const FrameRefs& f, uint32_t v, Neighbourhood n, int32_t out[3]) {
-  if (mode == kPredictIntra) return predict_intra(f.cur, n, out);
-  const FrameData cur{f.cur, f.cur_local};
-  if (f.future.grid) {
-    if (mode == kPredictPatch) return predict_patch_bi(cur, f.past, f.future, v, n, out);
-    return predict_linear_bi(f.cur, f.past.grid, f.future.grid, v, n, out);
+// Codes the three residuals of vertex v (context set base ctx) and records its magnitude, the
+// context of later vertices.
+template <class Coder>
+__attribute__((always_inline)) inline void code_vertex(Coder& coder, int ctx, uint32_t v, const int32_t prediction[3],
+                                                       int32_t* cur, uint32_t* magnitude) {
+  int32_t* p = cur + size_t(v) * 3;
+  uint32_t m = 0;
+  for (int a = 0; a < 3; ++a) {
+    // x: context 0; y, z: 1 + 2 * class of (|residuals so far| ) + (a - 1)
+    const int axis_ctx = a == 0 ? 0 : 1 + 2 * int(m < uint32_t(kAxisClasses) ? m : uint32_t(kAxisClasses - 1)) + (a - 1);
+    const int32_t r = coder.code(ctx + axis_ctx, size_t(v) * 3 + size_t(a), prediction[a], p[a]);
+    const uint32_t ar = r < 0 ? uint32_t(0) - uint32_t(r) : uint32_t(r);
+    m = (m + ar < m) ? 0xFFFFFFFFu : m + ar;  // saturate: corrupt input must not wrap
   }
-  if (mode == kPredictPatch) return predict_patch(cur, f.past, v, n, out);
-  return predict_linear(f.cur, f.past.grid, v, n, out);
+  magnitude[v] = m;
 }
 
-// Codes the vertices of one layer of one frame with predictor `mode`. magnitude[v] receives the
-// residual magnitude of every coded vertex (the context of later vertices).
-template <class Io>
-void code_layer(const Layers& layers, uint32_t layer, int mode, const FrameRefs& f, uint32_t* magnitude, Io& io) {
-  for (uint32_t v : layers.vertices[layer]) {
-    const Neighbourhood n{layers.neighbours_begin(v), layers.neighbour_count(v)};
-    int32_t prediction[3];
-    predict(mode, f, v, n, prediction);
-    const int ctx = magnitude_class(magnitude, n) * (1 + 2 * kAxisClasses);
-    int32_t* p = f.cur + size_t(v) * 3;
-    uint32_t m = 0;
-    for (int a = 0; a < 3; ++a) {
-      // x: context 0; y, z: 1 + 2 * class of (|residuals so far| ) + (a - 1)
-      const int axis_ctx = a == 0 ? 0 : 1 + 2 * int(m < uint32_t(kAxisClasses) ? m : uint32_t(kAxisClasses - 1)) + (a - 1);
-      const int32_t r = io.code(layer, ctx + axis_ctx, size_t(v) * 3 + size_t(a), prediction[a], p[a]);
-      const uint32_t ar = r < 0 ? uint32_t(0) - uint32_t(r) : uint32_t(r);
-      m = (m + ar < m) ? 0xFFFFFFFFu : m + ar;  // saturate: corrupt input must not wrap
-    }
-    magnitude[v] = m;
-  }
+// The residual loop of a layer > 1: predictions (3 per vertex) and context sets known.
+template <class Coder>
+void code_residuals(LayerSpan span, const int32_t* prediction, const uint8_t* ctx, int32_t* cur, uint32_t* magnitude,
+                    Coder& coder) {
+  for (uint32_t i = 0; i < span.count; ++i) code_vertex(coder, ctx[i], span.vertices[i], prediction + 3 * i, cur, magnitude);
 }
 
-// An Io that only sums what the residuals would cost with io's current models (io.cost()).
+// A coder that only sums what the residuals would cost with io's current models (io.cost()).
 template <class Io>
-struct CostIo {
+struct CostCoder {
   Io& io;
+  uint32_t layer;
   uint64_t total = 0;
-  int32_t code(uint32_t layer, int ctx, size_t, int32_t prediction, int32_t& value) {
+  int32_t code(int ctx, size_t, int32_t prediction, int32_t& value) {
     const int32_t r = value - prediction;
     total += io.cost(layer, ctx, r);
     return r;
   }
 };
 
+// Buffers of the layer-at-once phase, reused across layers and frames.
+struct TraversalScratch {
+  std::vector<int32_t> prediction[3];  // per mode (kPredictIntra, kPredictLinear, kPredictPatch)
+  std::vector<uint8_t> context;        // base context set of each vertex of the layer
+};
+
+// The base layer: vertex by vertex, mode intra or linear.
+template <class Io>
+void code_base_layer(const Layers& layers, int mode, const FrameRefs& f, uint32_t* magnitude, Io& io) {
+  const std::vector<uint32_t>& vertices = layers.vertices[0];
+  io.code_layer(0, [&](auto& coder) {
+    for (size_t k = 0; k < vertices.size(); ++k) {
+      const uint32_t v = vertices[k];
+      const Neighbourhood n = neighbourhood(layers, v);
+      int32_t prediction[3];
+      predict_base_vertex(mode, f, v, k, n, prediction);
+      code_vertex(coder, magnitude_class(magnitude, n) * kContextsPerAxisSet, v, prediction, f.cur, magnitude);
+    }
+  });
+}
+
+// A layer > 1: predictions and contexts of all its vertices, then the residuals.
+template <class Io>
+void code_ring_layer(const Layers& layers, uint32_t l, PredictorMode predictor, bool intra, LayerSpan span,
+                     const FrameRefs& f, uint32_t* magnitude, TraversalScratch& scratch, Io& io) {
+  compute_ring_sums(layers, span, f);
+  scratch.context.resize(span.count);
+  for (uint32_t i = 0; i < span.count; ++i)
+    scratch.context[i] = uint8_t(magnitude_class(magnitude, neighbourhood(layers, span.vertices[i])) * kContextsPerAxisSet);
+  bool predicted[3] = {false, false, false};
+  auto predictions = [&](int mode) -> const int32_t* {
+    std::vector<int32_t>& p = scratch.prediction[mode];
+    if (!predicted[mode]) {
+      p.resize(size_t(span.count) * 3);
+      predict_layer(mode, layers, l, span, f, p.data());
+      predicted[mode] = true;
+    }
+    return p.data();
+  };
+  int mode = intra ? kPredictIntra : predictor == PredictorMode::patch ? kPredictPatch : kPredictLinear;
+  if (!intra && predictor == PredictorMode::adaptive) {
+    // Generic lambda: only an encoder's choose() calls it, so only encoders need cost().
+    mode = io.choose(l, [&](auto candidate) {
+      CostCoder<Io> cost{io, l};
+      code_residuals(span, predictions(int(candidate)), scratch.context.data(), f.cur, magnitude, cost);
+      return cost.total;
+    });
+  }
+  const int32_t* prediction = predictions(mode);
+  io.code_layer(l, [&](auto& coder) {
+    code_residuals(span, prediction, scratch.context.data(), f.cur, magnitude, coder);
+  });
+}
+
 // Codes layers 0..max_layer-1 of one frame.
 template <class Io>
 void code_frame(const Layers& layers, PredictorMode predictor, const CodedFrame& cf, const FrameRefs& f,
-                uint32_t max_layer, uint32_t* magnitude, Io& io) {
-  for (uint32_t l = 0; l < max_layer; ++l) {
-    int mode = kPredictLinear;
-    if (cf.past < 0) {
-      mode = kPredictIntra;
-    } else if (l > 0) {
-      // The base layer's neighbourhoods are not rings, so it is always linear.
-      if (predictor == PredictorMode::patch) {
-        mode = kPredictPatch;
-      } else if (predictor == PredictorMode::adaptive) {
-        // Generic lambda: only an encoder's choose() calls it, so only encoders need cost().
-        mode = io.choose(l, [&](auto candidate) {
-          CostIo<Io> cost{io};
-          code_layer(layers, l, int(candidate), f, magnitude, cost);
-          return cost.total;
-        });
-      }
-    }
-    code_layer(layers, l, mode, f, magnitude, io);
+                uint32_t max_layer, uint32_t* magnitude, TraversalScratch& scratch, Io& io) {
+  const bool intra = cf.past < 0;
+  // The base layer's neighbourhoods are not rings, so it is always linear (or intra).
+  code_base_layer(layers, intra ? kPredictIntra : kPredictLinear, f, magnitude, io);
+  size_t first = layers.vertices[0].size();
+  for (uint32_t l = 1; l < max_layer; ++l) {
+    const std::vector<uint32_t>& vertices = layers.vertices[l];
+    const LayerSpan span{vertices.data(), uint32_t(vertices.size()), first};
+    code_ring_layer(layers, l, predictor, intra, span, f, magnitude, scratch, io);
+    first += vertices.size();
   }
 }
 

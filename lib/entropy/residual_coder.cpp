@@ -95,19 +95,23 @@ void ResidualCoder::encode(RangeEncoder& rc, int32_t value, int ctx) {
 uint32_t ResidualCoder::cost_bits_q8(int32_t value, int ctx) const {
   require(ctx >= 0 && size_t(ctx) < sets_.size(), "residual coder: context set out of range");
   require(value >= -kMaxResidual, "residual coder: INT32_MIN is not a codable residual");
+  // The encoder's hot path (RDO and the predictor choice ask for every coordinate): one table
+  // look-up per binary decision, the same values as bit_cost_q8().
+  const uint16_t* table = cost_table().data();
+  auto bit_cost = [table](const BitModel& m, int bit) -> uint32_t { return table[bit ? kProbOne - m.p : m.p]; };
   const ContextSet& s = sets_[size_t(ctx)];
-  if (value == 0) return bit_cost_q8(s.zero, 1);
-  uint32_t cost = bit_cost_q8(s.zero, 0) + bit_cost_q8(s.sign, value < 0);
+  if (value == 0) return bit_cost(s.zero, 1);
+  uint32_t cost = bit_cost(s.zero, 0) + bit_cost(s.sign, value < 0);
   uint32_t m = magnitude_minus_one(value);
   for (uint32_t i = 0; i < uint32_t(kUnaryBins); ++i) {
     int more = m > i;
-    cost += bit_cost_q8(s.unary[i], more);
+    cost += bit_cost(s.unary[i], more);
     if (!more) return cost;
   }
   uint32_t e1 = m - uint32_t(kUnaryBins) + 1;
   int n = golomb_length(e1);
-  for (int i = 0; i < n; ++i) cost += bit_cost_q8(s.prefix[i < kPrefixModels ? i : kPrefixModels - 1], 1);
-  cost += bit_cost_q8(s.prefix[n < kPrefixModels ? n : kPrefixModels - 1], 0);
+  for (int i = 0; i < n; ++i) cost += bit_cost(s.prefix[i < kPrefixModels ? i : kPrefixModels - 1], 1);
+  cost += bit_cost(s.prefix[n < kPrefixModels ? n : kPrefixModels - 1], 0);
   return cost + uint32_t(n) * 256;
 }
 
