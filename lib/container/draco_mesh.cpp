@@ -13,11 +13,11 @@
 #include <draco/mesh/mesh.h>
 
 #include <algorithm>
-#include <array>
 #include <cstring>
 #include <memory>
 
 #include "common/error.h"
+#include "mesh/topology.h"
 #include "container/internal.h"
 #include "gltf/draco_decode.h"
 
@@ -117,17 +117,11 @@ DracoMesh draco_encode(uint32_t vertex_count, const std::vector<uint32_t>& indic
 
 namespace {
 
-// A triangle with its smallest index first, orientation kept.
-std::array<uint32_t, 3> canonical(const uint32_t* t) {
-  int first = t[0] <= t[1] && t[0] <= t[2] ? 0 : t[1] <= t[2] ? 1 : 2;
-  return {t[first], t[(first + 1) % 3], t[(first + 2) % 3]};
-}
-
-std::vector<std::array<uint32_t, 3>> sorted_triangles(const std::vector<uint32_t>& indices) {
-  std::vector<std::array<uint32_t, 3>> t(indices.size() / 3);
-  for (size_t f = 0; f < t.size(); ++f) t[f] = canonical(&indices[f * 3]);
-  std::sort(t.begin(), t.end());
-  return t;
+// The triangles in mesh/topology's canonical form: equal exactly when the oriented triangle
+// multisets are.
+std::vector<uint32_t> canonical_triangles(std::vector<uint32_t> indices) {
+  canonicalize_triangles(indices);
+  return indices;
 }
 
 // The glTF reader's view of Draco bytes coded with a vertex map, or an Error when it does not give
@@ -137,7 +131,7 @@ std::vector<uint32_t> check_edgebreaker(const DracoMesh& coded, uint32_t vertex_
   std::unique_ptr<draco::Mesh> mesh = gltf::decode_draco_mesh(coded.bytes.data(), coded.bytes.size(), indices.size(), where);
   std::vector<uint32_t> point_vertex = gltf::draco_point_vertices(*mesh, uint32_t(coded.vertex_map_id), vertex_count, where);
   std::vector<uint32_t> decoded = gltf::draco_triangles(*mesh, point_vertex);
-  require(decoded.size() == indices.size() && sorted_triangles(decoded) == sorted_triangles(indices),
+  require(decoded.size() == indices.size() && canonical_triangles(decoded) == canonical_triangles(indices),
           where + ": edgebreaker changed the triangles (degenerate or duplicate faces?)");
   for (size_t i = 0; i < attributes.size(); ++i) {
     const draco::PointAttribute* att = mesh->GetAttributeByUniqueId(coded.unique_ids[i]);

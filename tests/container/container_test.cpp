@@ -5,7 +5,6 @@
 #include <sys/wait.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +17,7 @@
 #include "common/error.h"
 #include "container/container.h"
 #include "gltf/gltf.h"
+#include "mesh/topology.h"
 #include "metrics/metrics.h"
 
 namespace strata {
@@ -53,16 +53,11 @@ int validate(const std::string& file, std::string* log, bool allow_ours) {
   return WEXITSTATUS(rc);
 }
 
-// Triangles sorted, each with its smallest index first (orientation kept).
-std::vector<std::array<uint32_t, 3>> triangle_set(const std::vector<uint32_t>& indices) {
-  std::vector<std::array<uint32_t, 3>> t;
-  for (size_t f = 0; f + 2 < indices.size(); f += 3) {
-    const uint32_t* x = &indices[f];
-    int first = x[0] <= x[1] && x[0] <= x[2] ? 0 : x[1] <= x[2] ? 1 : 2;
-    t.push_back({x[first], x[(first + 1) % 3], x[(first + 2) % 3]});
-  }
-  std::sort(t.begin(), t.end());
-  return t;
+// Triangles in mesh/topology's canonical form (each rotated to its smallest index, orientation
+// kept, then sorted): equal exactly when the oriented triangle multisets are.
+std::vector<uint32_t> triangle_set(std::vector<uint32_t> indices) {
+  canonicalize_triangles(indices);
+  return indices;
 }
 
 struct RoundTrip {
