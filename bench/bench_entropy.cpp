@@ -28,17 +28,17 @@ std::vector<int32_t> laplacian(double scale, size_t n) {
 // range(0) = scale x 10. Contexts rotate as the codec's would (axis x layer).
 void BM_ResidualDecode(benchmark::State& state) {
   std::vector<int32_t> values = laplacian(double(state.range(0)) / 10.0, 1 << 20);
-  strata::RangeEncoder enc;
+  strata::RansEncoder enc;
   strata::ResidualCoder coder(kContexts);
   for (size_t i = 0; i < values.size(); ++i) coder.encode(enc, values[i], int(i % kContexts));
   std::vector<uint8_t> bytes = enc.finish();
   for (auto _ : state) {
-    strata::RangeDecoder dec(bytes.data(), bytes.size());
+    strata::RansDecoder dec(bytes.data(), bytes.size());
     strata::ResidualCoder decoder(kContexts);
     int64_t sum = 0;
     for (size_t i = 0; i < values.size(); ++i) sum += decoder.decode(dec, int(i % kContexts));
     benchmark::DoNotOptimize(sum);
-    if (dec.overrun()) state.SkipWithError("overrun");
+    if (!dec.finished()) state.SkipWithError("chunk did not end where it should");
   }
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(values.size()));
   state.counters["bits/residual"] = 8.0 * double(bytes.size()) / double(values.size());
@@ -48,7 +48,7 @@ BENCHMARK(BM_ResidualDecode)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Arg(200)->Unit(
 void BM_ResidualEncode(benchmark::State& state) {
   std::vector<int32_t> values = laplacian(double(state.range(0)) / 10.0, 1 << 20);
   for (auto _ : state) {
-    strata::RangeEncoder enc;
+    strata::RansEncoder enc;
     strata::ResidualCoder coder(kContexts);
     for (size_t i = 0; i < values.size(); ++i) coder.encode(enc, values[i], int(i % kContexts));
     std::vector<uint8_t> bytes = enc.finish();

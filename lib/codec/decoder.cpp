@@ -7,7 +7,7 @@
 #include "codec/quantizer.h"
 #include "codec/traversal.h"
 #include "common/error.h"
-#include "entropy/range_coder.h"
+#include "entropy/rans_coder.h"
 #include "entropy/residual_coder.h"
 
 namespace strata {
@@ -15,7 +15,7 @@ namespace strata {
 namespace {
 
 struct LayerDecoder {
-  RangeDecoder rc{nullptr, 0};
+  RansDecoder rc{nullptr, 0};
   ResidualCoder residuals{kContextsPerLayer};
   BitModel choice;
 };
@@ -27,7 +27,7 @@ struct DecoderIo {
   // Reads the residuals of one layer with a local copy of its range decoder, so that the decoder
   // state stays in registers over the layer instead of going through memory at every decision.
   struct Coder {
-    RangeDecoder rc;
+    RansDecoder rc;
     ResidualCoder& residuals;
     int32_t step;
     int32_t code(int ctx, size_t, int32_t prediction, int32_t& value) {
@@ -82,7 +82,7 @@ struct SequenceDecoder::State {
   void open(uint32_t seg) {
     decoders.clear();
     decoders.resize(max_layer);
-    for (uint32_t l = 0; l < max_layer; ++l) decoders[l].rc = RangeDecoder(segments[l][seg].data, segments[l][seg].size);
+    for (uint32_t l = 0; l < max_layer; ++l) decoders[l].rc = RansDecoder(segments[l][seg].data, segments[l][seg].size);
     open_segment = int32_t(seg);
   }
 
@@ -119,6 +119,13 @@ struct SequenceDecoder::State {
       if (decoders[l].rc.overrun())
         throw Error("stream corrupt or truncated: layer " + std::to_string(l + 1) + " chunk ends early or holds invalid data (frame " +
                     std::to_string(cf.frame) + ")");
+    // The last frame of a segment: each chunk must end exactly where a valid one ends.
+    const bool segment_ends = next_coded + 1 == order.size() || order[next_coded + 1].segment != cf.segment;
+    if (segment_ends)
+      for (uint32_t l = 0; l < max_layer; ++l)
+        if (!decoders[l].rc.finished())
+          throw Error("stream corrupt: layer " + std::to_string(l + 1) + " chunk of segment " + std::to_string(cf.segment) +
+                      " does not end where its last frame does (frame " + std::to_string(cf.frame) + ")");
     ++next_coded;
     peak_bytes = std::max(peak_bytes, working_bytes());
   }
@@ -138,7 +145,7 @@ struct SequenceDecoder::State {
     for (const auto& m : slot_memo) b += m.bytes();
     for (const auto& p : scratch.prediction) b += p.capacity() * sizeof(int32_t);
     b += scratch.context.capacity();
-    for (const auto& d : decoders) b += size_t(d.residuals.contexts()) * ResidualCoder::kModelsPerSet * sizeof(BitModel);
+    for (const auto& d : decoders) b += size_t(d.residuals.contexts()) * ResidualCoder::kBytesPerSet;
     return b;
   }
 
@@ -170,9 +177,9 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
   s.layers = &layers;
   s.max_layer = max_layer;
 
-  // Bound the work by the data: every coded vertex costs at least 3 binary decisions (its zero
-  // flags), each at least -log2(32737/32768) = 0.00137 bits, so a valid stream has
-  // V_decoded * F <= 1948 * bytes. The spec allows 4096 * (bytes + 16); a header claiming more is
+  // Bound the work by the data: every coded vertex costs at least 3 symbols (its residuals),
+  // each at least -log2(32753/32768) = 0.00066 bits, so a valid stream has
+  // V_decoded * F <= 4034 * bytes. The spec allows 4096 * (bytes + 16); a header claiming more is
   // corrupt and is refused before anything is allocated or decoded.
   uint64_t bytes = 0, vertices = 0;
   for (uint32_t l = 0; l < max_layer; ++l) {
@@ -192,6 +199,7 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
   const uint32_t segments = segment_count(header.frame_count, header.keyframe_interval);
   for (uint32_t l = 0; l < max_layer; ++l) s.segments.push_back(split_chunk(chunks[l].data, chunks[l].size, segments));
   s.order = coding_order(header.frame_count, header.group_size, header.keyframe_interval);
+  s.order.shrink_to_fit();  // the memory accounting counts capacity
   s.last_use.assign(header.frame_count, 0);
   for (size_t i = 0; i < s.order.size(); ++i) {
     const CodedFrame& cf = s.order[i];
@@ -202,6 +210,12 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
   s.slot_of.assign(header.frame_count, -1);
   s.emitted.assign(header.frame_count, 0);
   s.magnitude.assign(header.vertex_count, 0);
+  // The traversal's scratch at its final size (decoder_table_bytes counts it so), so that growing
+  // layer by layer never over-allocates.
+  uint32_t largest_layer = 0;
+  for (uint32_t count : header.layer_vertex_counts) largest_layer = std::max(largest_layer, count);
+  for (auto& p : s.scratch.prediction) p.reserve(size_t(largest_layer) * 3);
+  s.scratch.context.reserve(largest_layer);
 }
 
 SequenceDecoder::~SequenceDecoder() = default;
@@ -240,14 +254,19 @@ bool SequenceDecoder::next(float* positions, uint32_t* frame_index) {
 }
 
 uint64_t decoder_table_bytes(const StreamHeader& h) {
-  // order, last_use, slot_of, emitted per frame; magnitude per vertex; the layer decoders.
+  // order, last_use, slot_of, emitted per frame; magnitude per vertex; the layer decoders; the
+  // traversal's scratch (three predictions and a context per vertex of the largest layer).
+  uint64_t largest_layer = 0;
+  for (uint32_t count : h.layer_vertex_counts) largest_layer = std::max<uint64_t>(largest_layer, count);
   return uint64_t(h.frame_count) * (sizeof(CodedFrame) + 4 + 4 + 1) + uint64_t(h.vertex_count) * 4 +
-         uint64_t(h.layer_count) * (sizeof(LayerDecoder) + size_t(kContextsPerLayer) * 72);
+         uint64_t(h.layer_count) * (sizeof(LayerDecoder) + size_t(kContextsPerLayer) * ResidualCoder::kBytesPerSet) +
+         largest_layer * (3 * 3 * sizeof(int32_t) + 1);
 }
 
 uint64_t decoder_slot_bytes(const StreamHeader& h) {
+  // Per vertex: the grid position, the memo's ring sum, and (non-linear predictors) its local frame.
   const uint64_t memo = h.predictor == PredictorMode::linear ? 0 : 1 + sizeof(LocalFrame);
-  return uint64_t(h.vertex_count) * (3 * sizeof(int32_t) + memo);
+  return uint64_t(h.vertex_count) * (3 * sizeof(int32_t) + 3 * sizeof(int64_t) + memo) + h.layer_count;
 }
 
 void refuse_memory(uint64_t needed, uint64_t cap, const char* what) {

@@ -1,5 +1,5 @@
 // The encoder: quantizes all frames to the grid, then runs the shared traversal with an Io that
-// writes residuals (after an optional rate-distortion decision), one range coder per
+// writes residuals (after an optional rate-distortion decision), one rANS coder per
 // (segment, layer).
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include "codec/quantizer.h"
 #include "codec/traversal.h"
 #include "common/error.h"
-#include "entropy/range_coder.h"
+#include "entropy/rans_coder.h"
 #include "entropy/residual_coder.h"
 
 namespace strata {
@@ -22,7 +22,7 @@ namespace {
 constexpr double kLeafLambdaFactor = 2.0;
 
 struct LayerEncoder {
-  RangeEncoder rc;
+  RansEncoder rc;
   ResidualCoder residuals{kContextsPerLayer};
   BitModel choice;
 };
@@ -79,7 +79,7 @@ struct EncoderIo {
     LayerEncoder& e = layers[layer];
     // Include the cost of signalling, so a tie goes to linear.
     const bool use_patch = patch + bit_cost_q8(e.choice, 1) < linear + bit_cost_q8(e.choice, 0);
-    e.rc.encode_bit(e.choice, use_patch ? 1 : 0);
+    e.rc.put_bit(e.choice, use_patch ? 1 : 0);
     return use_patch ? kPredictPatch : kPredictLinear;
   }
 };

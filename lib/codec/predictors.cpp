@@ -20,10 +20,17 @@ inline void ring_sum(const int32_t* f, Neighbourhood n, int64_t s[3]) {
   s[2] = z;
 }
 
-// One direction of the linear predictor, unrounded: p_ref(v) + (S_cur - S_ref) / n.
+// One direction of the linear predictor, unrounded: p_ref(v) + (S_cur - S_ref) * (1 / n).
+// (One division per vertex, not one per axis and direction: a division costs as much as a
+// dozen multiplications.)
 inline void linear_unrounded(const int32_t* ref, uint32_t v, uint32_t n, const int64_t* sc, const int64_t* sr, double out[3]) {
   const int32_t* p = ref + size_t(v) * 3;
-  for (int a = 0; a < 3; ++a) out[a] = n == 0 ? double(p[a]) : double(p[a]) + double(sc[a] - sr[a]) / double(n);
+  if (n == 0) {
+    for (int a = 0; a < 3; ++a) out[a] = double(p[a]);
+    return;
+  }
+  const double inv = 1.0 / double(n);
+  for (int a = 0; a < 3; ++a) out[a] = double(p[a]) + double(sc[a] - sr[a]) * inv;
 }
 
 // The local frame of N (ring sum s) in one frame. False when |N| < 3 or degenerate

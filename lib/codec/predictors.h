@@ -71,7 +71,7 @@ void compute_ring_sums(const Layers& layers, LayerSpan span, const FrameRefs& f)
 // order. Patch needs the layer's local frames in the current and reference frames and computes
 // the missing ones into the memos.
 //   intra:  round(S_cur / n) (the origin when N is empty)
-//   linear: p_ref(v) + (S_cur - S_ref) / n (p_ref(v) when N is empty); B frames average the
+//   linear: p_ref(v) + (S_cur - S_ref) * (1 / n) (p_ref(v) when N is empty); B frames average the
 //           predictions from past and future, rounded once
 //   patch:  mean_cur(N) + R_cur R_ref^T (p_ref(v) - mean_ref(N)), where R_t is the local frame of
 //           the ring in frame t: z the ring normal (Newell's method over the ring in its

@@ -18,7 +18,7 @@ enum class PredictorMode : uint8_t {
   adaptive = 2,  // encoder chooses per layer and frame, one coded bit per (layer > 1, frame)
 };
 
-constexpr uint8_t kStreamVersion = 2;
+constexpr uint8_t kStreamVersion = 3;
 constexpr int kMaxLayers = 32;
 // Temporal levels with their own residual step (level 0: intra and P frames, level k: B frames
 // at bisection depth k; frames deeper than the table use its last entry).

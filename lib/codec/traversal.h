@@ -41,7 +41,7 @@ namespace strata {
 // residual magnitude (plus one class for an empty neighbourhood).
 constexpr int kMagnitudeClasses = 8;
 // The y and z residuals also see how large the vertex's earlier axes were (kAxisClasses classes).
-constexpr int kAxisClasses = 3;
+constexpr int kAxisClasses = 4;
 constexpr int kContextsPerAxisSet = 1 + 2 * kAxisClasses;
 constexpr int kContextsPerLayer = (kMagnitudeClasses + 1) * kContextsPerAxisSet;
 

@@ -1,4 +1,4 @@
-// ResidualCoder: encoder side, cost estimate and the bit cost table.
+// ResidualCoder: encoder side, the escape, the cost estimate and its table.
 #include "entropy/residual_coder.h"
 
 #include <array>
@@ -6,6 +6,8 @@
 #include "common/error.h"
 
 namespace strata {
+
+const SymbolTargets kSymbolTargets;
 
 namespace {
 
@@ -30,7 +32,7 @@ uint32_t log2_q16(uint32_t x) {  // floor(65536 * log2(x)) for x >= 1
 
 std::array<uint16_t, kProbOne + 1> make_cost_table() {
   std::array<uint16_t, kProbOne + 1> t{};
-  t[0] = uint16_t(256 * 16);  // never used: probabilities are never 0; a large finite cost
+  t[0] = uint16_t(256 * 16);  // never used: frequencies are never 0; a large finite cost
   for (uint32_t x = 1; x <= kProbOne; ++x) {
     uint32_t bits_q16 = (uint32_t(kProbBits) << 16) - log2_q16(x);
     t[x] = uint16_t((bits_q16 + 128) >> 8);
@@ -43,76 +45,57 @@ const std::array<uint16_t, kProbOne + 1>& cost_table() {
   return table;
 }
 
-}  // namespace
-
-uint32_t bit_cost_q8(const BitModel& m, int bit) {
-  return cost_table()[bit ? kProbOne - m.p : m.p];
-}
-
-ResidualCoder::ResidualCoder(int contexts) {
-  require(contexts >= 1, "residual coder: need at least one context set");
-  sets_.resize(size_t(contexts));
-}
-
-void ResidualCoder::reset() {
-  for (ContextSet& s : sets_) s = ContextSet();
-}
-
-namespace {
-
-uint32_t magnitude_minus_one(int32_t value) {
-  return (value < 0 ? uint32_t(0) - uint32_t(value) : uint32_t(value)) - 1;
-}
-
-int golomb_length(uint32_t e_plus_one) {  // floor(log2(e_plus_one)), e_plus_one >= 1
+int golomb_length(uint32_t m_plus_one) {  // floor(log2(m_plus_one)), m_plus_one >= 1
   int n = 0;
-  while ((e_plus_one >> (n + 1)) != 0) ++n;
+  while ((m_plus_one >> (n + 1)) != 0) ++n;
   return n;
 }
 
 }  // namespace
 
-void ResidualCoder::encode(RangeEncoder& rc, int32_t value, int ctx) {
-  require(ctx >= 0 && size_t(ctx) < sets_.size(), "residual coder: context set out of range");
-  require(value >= -kMaxResidual, "residual coder: INT32_MIN is not a codable residual");
-  ContextSet& s = sets_[size_t(ctx)];
-  rc.encode_bit(s.zero, value == 0);
-  if (value == 0) return;
-  rc.encode_bit(s.sign, value < 0);
-  uint32_t m = magnitude_minus_one(value);
-  for (uint32_t i = 0; i < uint32_t(kUnaryBins); ++i) {
-    int more = m > i;
-    rc.encode_bit(s.unary[i], more);
-    if (!more) return;
-  }
-  uint32_t e1 = m - uint32_t(kUnaryBins) + 1;  // <= 2^31 - 14, so n <= 30
-  int n = golomb_length(e1);
-  for (int i = 0; i < n; ++i) rc.encode_bit(s.prefix[i < kPrefixModels ? i : kPrefixModels - 1], 1);
-  rc.encode_bit(s.prefix[n < kPrefixModels ? n : kPrefixModels - 1], 0);
-  rc.encode_direct(e1 - (uint32_t(1) << n), n);
+uint32_t freq_cost_q8(uint32_t freq) { return cost_table()[freq]; }
+
+ResidualCoder::ResidualCoder(int contexts) : cost_(cost_table().data()) {
+  require(contexts >= 1, "residual coder: need at least one context set");
+  main_.resize(size_t(contexts));
+  escape_.resize(size_t(contexts));
 }
 
-uint32_t ResidualCoder::cost_bits_q8(int32_t value, int ctx) const {
-  require(ctx >= 0 && size_t(ctx) < sets_.size(), "residual coder: context set out of range");
-  require(value >= -kMaxResidual, "residual coder: INT32_MIN is not a codable residual");
-  // The encoder's hot path (RDO and the predictor choice ask for every coordinate): one table
-  // look-up per binary decision, the same values as bit_cost_q8().
-  const uint16_t* table = cost_table().data();
-  auto bit_cost = [table](const BitModel& m, int bit) -> uint32_t { return table[bit ? kProbOne - m.p : m.p]; };
-  const ContextSet& s = sets_[size_t(ctx)];
-  if (value == 0) return bit_cost(s.zero, 1);
-  uint32_t cost = bit_cost(s.zero, 0) + bit_cost(s.sign, value < 0);
-  uint32_t m = magnitude_minus_one(value);
-  for (uint32_t i = 0; i < uint32_t(kUnaryBins); ++i) {
-    int more = m > i;
-    cost += bit_cost(s.unary[i], more);
-    if (!more) return cost;
+void ResidualCoder::reset() {
+  for (SymbolModel& m : main_) m = SymbolModel();
+  for (SymbolModel& m : escape_) m = SymbolModel();
+}
+
+void ResidualCoder::encode_escape(RansEncoder& e, int32_t value, int ctx) {
+  const uint32_t magnitude = magnitude_of(value);
+  encode_symbol(e, main_[size_t(ctx)], kEscapeSymbol);
+  const uint32_t m1 = magnitude - uint32_t(kEscapeMagnitude) + 1;  // <= 2^31 - 8, so n <= 30
+  const int n = golomb_length(m1);
+  encode_symbol(e, escape_[size_t(ctx)], n < 15 ? n : 15);
+  if (n >= 15) e.put_bits(uint32_t(n - 15), 4);
+  e.put_bits(m1 - (uint32_t(1) << n), n);
+  e.put_bits(value < 0 ? 1 : 0, 1);
+}
+
+int32_t ResidualCoder::decode_escape(RansDecoder& d, int ctx) {
+  int n = decode_symbol(d, escape_[size_t(ctx)]);
+  if (n == 15) n += int(d.decode_bits(4));  // n <= 30 = kMaxGolombLength
+  const uint64_t m1 = (uint64_t(1) << n) | d.decode_bits(n);
+  const uint64_t magnitude = m1 - 1 + uint64_t(kEscapeMagnitude);
+  const bool negative = d.decode_bits(1) != 0;
+  if (magnitude > uint64_t(kMaxResidual)) {
+    d.mark_corrupt();
+    return 0;
   }
-  uint32_t e1 = m - uint32_t(kUnaryBins) + 1;
-  int n = golomb_length(e1);
-  for (int i = 0; i < n; ++i) cost += bit_cost(s.prefix[i < kPrefixModels ? i : kPrefixModels - 1], 1);
-  cost += bit_cost(s.prefix[n < kPrefixModels ? n : kPrefixModels - 1], 0);
-  return cost + uint32_t(n) * 256;
+  return negative ? -int32_t(magnitude) : int32_t(magnitude);
+}
+
+uint32_t ResidualCoder::escape_cost(int32_t value, int ctx) const {
+  const uint32_t m1 = magnitude_of(value) - uint32_t(kEscapeMagnitude) + 1;
+  const int n = golomb_length(m1);
+  const int s = n < 15 ? n : 15;
+  return cost_[main_[size_t(ctx)].freq(kEscapeSymbol)] + cost_[escape_[size_t(ctx)].freq(s)] +
+         256u * uint32_t(n + 1 + (n >= 15 ? 4 : 0));
 }
 
 }  // namespace strata

@@ -41,7 +41,7 @@ double entropy_bits(const std::vector<int32_t>& v) {
 }
 
 std::vector<uint8_t> encode_all(const std::vector<int32_t>& values, const std::vector<int>& ctx, int contexts) {
-  RangeEncoder enc;
+  RansEncoder enc;
   ResidualCoder coder(contexts);
   for (size_t i = 0; i < values.size(); ++i) coder.encode(enc, values[i], ctx.empty() ? 0 : ctx[i]);
   return enc.finish();
@@ -51,14 +51,14 @@ std::vector<uint8_t> encode_all(const std::vector<int32_t>& values, const std::v
 void expect_round_trip(const std::vector<int32_t>& values, const std::vector<int>& ctx, int contexts,
                        const std::string& what) {
   std::vector<uint8_t> bytes = encode_all(values, ctx, contexts);
-  RangeDecoder dec(bytes.data(), bytes.size());
+  RansDecoder dec(bytes.data(), bytes.size());
   ResidualCoder coder(contexts);
   for (size_t i = 0; i < values.size(); ++i) {
     int32_t got = coder.decode(dec, ctx.empty() ? 0 : ctx[i]);
     ASSERT_EQ(got, values[i]) << what << ": value " << i;
   }
   EXPECT_FALSE(dec.overrun()) << what;
-  EXPECT_EQ(dec.bytes_consumed(), bytes.size()) << what;
+  EXPECT_TRUE(dec.finished()) << what;
 }
 
 TEST(ResidualCoder, RoundTripDistributions) {
@@ -74,7 +74,7 @@ TEST(ResidualCoder, RoundTripDistributions) {
     expect_round_trip(full, {}, 1, "uniform full range");
 
     std::vector<int32_t> extremes(n);  // alternating extremes and their neighbours
-    const int32_t specials[] = {kMax, -kMax, 0, 1, -1, kMax - 1, -kMax + 1, 14, 15, 16, -15, -16,
+    const int32_t specials[] = {kMax, -kMax, 0, 1, -1, kMax - 1, -kMax + 1, 7, 8, 9, -7, -8, 14, 15, 16, -15, -16,
                                 (1 << 30), -(1 << 30), (1 << 30) + 15, 65535 + 15};
     for (size_t i = 0; i < n; ++i) extremes[i] = specials[(i * 7 + seed) % (sizeof specials / sizeof *specials)];
     expect_round_trip(extremes, {}, 1, "extremes");
@@ -97,12 +97,12 @@ TEST(ResidualCoder, RoundTripDistributions) {
 }
 
 TEST(ResidualCoder, EveryGolombLength) {
-  // Every magnitude around each power of two, so every Exp-Golomb length 0..30 and every
-  // unary/escape boundary is crossed, in both signs.
+  // Every magnitude around each power of two (and each power of two past the escape), so every
+  // Exp-Golomb length 0..30 and the escape boundary are crossed, in both signs.
   std::vector<int32_t> values;
   for (int b = 0; b <= 31; ++b)
     for (int64_t d = -2; d <= 2; ++d)
-      for (int64_t base : {int64_t(1) << b, (int64_t(1) << b) + kUnaryBins}) {
+      for (int64_t base : {int64_t(1) << b, (int64_t(1) << b) + kEscapeMagnitude - 1}) {
         int64_t v = base + d;
         if (v < 0 || v > kMax) continue;
         values.push_back(int32_t(v));
@@ -147,7 +147,7 @@ TEST(ResidualCoder, CloseToEmpiricalEntropy) {
 TEST(ResidualCoder, CostEstimateMatchesSize) {
   for (double scale : {0.05, 0.5, 2.0, 10.0, 5000.0}) {
     std::vector<int32_t> v = laplacian(scale, 50000, 9);
-    RangeEncoder enc;
+    RansEncoder enc;
     ResidualCoder coder(2);
     uint64_t estimate_q8 = 0;
     for (size_t i = 0; i < v.size(); ++i) {
@@ -165,31 +165,36 @@ TEST(ResidualCoder, CostEstimateMatchesSize) {
 
 TEST(ResidualCoder, CostOfKnownValues) {
   ResidualCoder coder(1);
-  // All models at 1/2: a zero costs 1 bit, +-1 costs 3 bits (zero, sign, first unary bin).
-  EXPECT_EQ(coder.cost_bits_q8(0, 0), 256u);
-  EXPECT_EQ(coder.cost_bits_q8(-1, 0), 3u * 256u);
-  EXPECT_EQ(coder.cost_bits_q8(5, 0), 7u * 256u);
-  // |r| = 15: 2 + 14 unary bins + 1 prefix bin (n = 0).
-  EXPECT_EQ(coder.cost_bits_q8(15, 0), 17u * 256u);
-  // |r| = kMax: e + 1 = 2^31 - 14, n = 30: 2 + 14 + 31 prefix + 30 direct.
-  EXPECT_EQ(coder.cost_bits_q8(kMax, 0), 77u * 256u);
+  // Fresh models start at the spec's initial table: symbol 0 has frequency 10946, +1 and -1 5474,
+  // +7 (symbol 13) 86, the escape 87; the escape model's symbol 0 (n = 0) 10946.
+  EXPECT_EQ(coder.cost_bits_q8(0, 0), freq_cost_q8(10946));
+  EXPECT_EQ(coder.cost_bits_q8(-1, 0), freq_cost_q8(5474));
+  EXPECT_EQ(coder.cost_bits_q8(7, 0), freq_cost_q8(86));
+  EXPECT_NEAR(double(freq_cost_q8(10946)), 256.0 * (15 - std::log2(10946.0)), 1.0);
+  EXPECT_NEAR(double(freq_cost_q8(86)), 256.0 * (15 - std::log2(86.0)), 1.0);
+  // |r| = 8: escape + length symbol n = 0 + 0 raw bits + sign (1).
+  EXPECT_EQ(coder.cost_bits_q8(8, 0), freq_cost_q8(87) + freq_cost_q8(10946) + 256u);
+  // |r| = 10: m + 1 = 3, n = 1 (frequency 5474): 1 raw bit + sign.
+  EXPECT_EQ(coder.cost_bits_q8(-10, 0), freq_cost_q8(87) + freq_cost_q8(5474) + 2 * 256u);
+  // |r| = kMax: m + 1 = 2^31 - 8, n = 30: symbol 15 (87), 4 raw bits for n - 15, 30 + 1 raw bits.
+  EXPECT_EQ(coder.cost_bits_q8(kMax, 0), freq_cost_q8(87) + freq_cost_q8(87) + 35u * 256u);
+  // After a long run of zeros a zero is nearly free and a one is expensive.
+  RansEncoder enc;
+  for (int i = 0; i < 1000; ++i) coder.encode(enc, 0, 0);
+  EXPECT_LE(coder.cost_bits_q8(0, 0), 1u);
+  EXPECT_GE(coder.cost_bits_q8(1, 0), 15u * 256u - 8);
 }
 
 TEST(ResidualCoder, RejectsBadArguments) {
+  // (encode and cost_bits_q8 check their preconditions in debug builds only: hot path.)
   EXPECT_THROW(ResidualCoder(0), Error);
-  ResidualCoder coder(3);
-  RangeEncoder enc;
-  EXPECT_THROW(coder.encode(enc, INT32_MIN, 0), Error);
-  EXPECT_THROW(coder.encode(enc, 1, 3), Error);
-  EXPECT_THROW(coder.encode(enc, 1, -1), Error);
-  EXPECT_THROW(coder.cost_bits_q8(INT32_MIN, 0), Error);
-  EXPECT_THROW(coder.cost_bits_q8(0, 3), Error);
+  EXPECT_THROW(ResidualCoder(-1), Error);
 }
 
 TEST(ResidualCoder, ResetRestoresInitialState) {
   std::vector<int32_t> v = laplacian(3.0, 3000, 1);
   std::vector<uint8_t> fresh = encode_all(v, {}, 1);
-  RangeEncoder enc;
+  RansEncoder enc;
   ResidualCoder coder(1);
   for (int32_t x : laplacian(50.0, 3000, 2)) coder.encode(enc, x, 0);
   enc.finish();
@@ -198,80 +203,50 @@ TEST(ResidualCoder, ResetRestoresInitialState) {
   EXPECT_EQ(enc.finish(), fresh);
 }
 
-// Streams that a real encoder cannot produce, built bit by bit with models that mirror the
-// coder's layout (zero, sign, unary[14], prefix[20]; all start at 1/2 and adapt identically).
-struct Mirror {
-  BitModel zero, sign, unary[kUnaryBins], prefix[kPrefixModels];
-  BitModel& pre(int i) { return prefix[i < kPrefixModels ? i : kPrefixModels - 1]; }
-};
-
-TEST(ResidualCoder, GolombPrefixTooLongIsCorrupt) {
-  RangeEncoder enc;
-  Mirror m;
-  enc.encode_bit(m.zero, 0);
-  enc.encode_bit(m.sign, 0);
-  for (BitModel& b : m.unary) enc.encode_bit(b, 1);
-  for (int i = 0; i < 40; ++i) enc.encode_bit(m.pre(i), 1);
-  std::vector<uint8_t> bytes = enc.finish();
-  RangeDecoder dec(bytes.data(), bytes.size());
-  ResidualCoder coder(1);
-  EXPECT_EQ(coder.decode(dec, 0), 0);
-  EXPECT_TRUE(dec.overrun());
-}
-
+// Streams that a real encoder cannot produce, built symbol by symbol with models that mirror the
+// coder's layout (main and escape model of context set 0). The Exp-Golomb length cannot exceed
+// 30 (15 + a 4-bit field), so the one impossible value is a magnitude above 2^31 - 1.
 TEST(ResidualCoder, MagnitudeOverflowIsCorrupt) {
-  // n = 30 with all suffix bits set: |r| = 2^31 - 1 + 14 + 1 - 1 > 2^31 - 1.
-  RangeEncoder enc;
-  Mirror m;
-  enc.encode_bit(m.zero, 0);
-  enc.encode_bit(m.sign, 1);
-  for (BitModel& b : m.unary) enc.encode_bit(b, 1);
-  for (int i = 0; i < 30; ++i) enc.encode_bit(m.pre(i), 1);
-  enc.encode_bit(m.pre(30), 0);
-  enc.encode_direct((1u << 30) - 1, 30);
-  std::vector<uint8_t> bytes = enc.finish();
-  RangeDecoder dec(bytes.data(), bytes.size());
+  // n = 30 with all suffix bits set: |r| = 2^31 - 1 + 8 > 2^31 - 1.
+  auto stream = [](uint32_t suffix) {
+    RansEncoder enc;
+    SymbolModel main, escape;
+    encode_symbol(enc, main, kEscapeSymbol);
+    encode_symbol(enc, escape, 15);
+    enc.put_bits(15, 4);  // n = 30
+    enc.put_bits(suffix, 30);
+    enc.put_bits(1, 1);  // negative
+    return enc.finish();
+  };
+  std::vector<uint8_t> bytes = stream((1u << 30) - 1);
+  RansDecoder dec(bytes.data(), bytes.size());
   ResidualCoder coder(1);
   EXPECT_EQ(coder.decode(dec, 0), 0);
   EXPECT_TRUE(dec.overrun());
 
-  // The largest legal suffix for n = 30 decodes to exactly kMax.
-  RangeEncoder enc2;
-  Mirror m2;
-  enc2.encode_bit(m2.zero, 0);
-  enc2.encode_bit(m2.sign, 1);
-  for (BitModel& b : m2.unary) enc2.encode_bit(b, 1);
-  for (int i = 0; i < 30; ++i) enc2.encode_bit(m2.pre(i), 1);
-  enc2.encode_bit(m2.pre(30), 0);
-  enc2.encode_direct((1u << 30) - 1 - kUnaryBins, 30);
-  bytes = enc2.finish();
-  RangeDecoder dec2(bytes.data(), bytes.size());
+  // The largest legal suffix for n = 30 decodes to exactly -kMax.
+  bytes = stream((1u << 30) - 1 - (kEscapeMagnitude - 1));
+  RansDecoder dec2(bytes.data(), bytes.size());
   ResidualCoder coder2(1);
   EXPECT_EQ(coder2.decode(dec2, 0), -kMax);
   EXPECT_FALSE(dec2.overrun());
+  EXPECT_TRUE(dec2.finished());
 }
 
 TEST(ResidualCoder, TruncatedStreamsNeverDecodeSilently) {
   std::vector<int32_t> v = laplacian(4.0, 3000, 5);
   std::vector<uint8_t> bytes = encode_all(v, {}, 1);
   ASSERT_GT(bytes.size(), 100u);
-  ASSERT_NE(bytes.back(), 0);  // termination stores no trailing zero byte
   for (size_t keep = 0; keep < bytes.size(); ++keep) {
     std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + std::ptrdiff_t(keep));
-    RangeDecoder dec(cut.data(), cut.size());
+    RansDecoder dec(cut.data(), cut.size());
     ResidualCoder coder(1);
-    bool same = true;
     for (int32_t x : v) {
-      int32_t got = coder.decode(dec, 0);
-      ASSERT_NE(got, INT32_MIN);
-      same = same && got == x;
+      (void)x;
+      ASSERT_NE(coder.decode(dec, 0), INT32_MIN);
     }
-    EXPECT_LE(dec.bytes_consumed(), cut.size());
-    bool dropped_only_zeros = true;
-    for (size_t i = keep; i < bytes.size(); ++i) dropped_only_zeros = dropped_only_zeros && bytes[i] == 0;
-    if (!dropped_only_zeros) {
-      EXPECT_TRUE(dec.overrun() || !same) << "kept " << keep;
-    }
+    // rANS chunks have an exact length: any truncation is seen, at the latest at the end.
+    EXPECT_FALSE(dec.finished()) << "kept " << keep;
     if (keep + 16 < bytes.size()) {
       EXPECT_TRUE(dec.overrun()) << "kept " << keep;
     }
@@ -284,32 +259,30 @@ TEST(ResidualCoder, GarbageInputIsBounded) {
     std::vector<uint8_t> buf(g() % 300);
     int fill = trial % 3;
     for (uint8_t& b : buf) b = fill == 0 ? 0x00 : fill == 1 ? 0xFF : uint8_t(g());
-    RangeDecoder dec(buf.data(), buf.size());
+    RansDecoder dec(buf.data(), buf.size());
     ResidualCoder coder(4);
     for (int i = 0; i < 20000; ++i) {
       int32_t got = coder.decode(dec, i % 4);
       ASSERT_GE(got, -kMax);
     }
-    EXPECT_LE(dec.bytes_consumed(), buf.size());
-    if (fill == 1 && !buf.empty()) {
-      EXPECT_TRUE(dec.overrun());
-    }
+    // 20000 residuals of a garbage stream: at the least, it cannot end like a valid chunk.
+    EXPECT_FALSE(dec.finished()) << "trial " << trial;
   }
 }
 
 // Frozen format: these bytes may only change together with spec/bitstream-entropy.md.
 TEST(ResidualCoder, GoldenBytes) {
   const int32_t values[] = {0, 1, -1, 2, -3, 0, 0, 5, 14, 15, -16, 100, -1000, 70000, kMax, -kMax, 0, 1, 1, 1};
-  RangeEncoder enc;
+  RansEncoder enc;
   ResidualCoder coder(2);
   BitModel flag;
   int i = 0;
   for (int32_t x : values) {
     coder.encode(enc, x, i % 2);
-    if (i % 5 == 4) enc.encode_bit(flag, i % 3 == 0);
+    if (i % 5 == 4) enc.put_bit(flag, i % 3 == 0);
     ++i;
   }
-  enc.encode_direct(0x2A5, 10);
+  enc.put_bits(0x2A5, 10);
   std::vector<uint8_t> bytes = enc.finish();
   std::string hex;
   for (uint8_t b : bytes) {
@@ -317,9 +290,9 @@ TEST(ResidualCoder, GoldenBytes) {
     std::snprintf(buf, sizeof buf, "%02x", b);
     hex += buf;
   }
-  EXPECT_EQ(hex, "836b19b445d9d61f631b3f1904608301cd94eab3a08900bee1f40afdbcb37391703567ef277ee0");
+  EXPECT_EQ(hex, "00a80600a92f2000f275cc0121991c0e9ef5d53bc9e6dfff5af9ffffdca24fb4ff7fb4055f20");
 
-  RangeDecoder dec(bytes.data(), bytes.size());
+  RansDecoder dec(bytes.data(), bytes.size());
   ResidualCoder dcoder(2);
   BitModel dflag;
   i = 0;
@@ -330,8 +303,8 @@ TEST(ResidualCoder, GoldenBytes) {
     }
     ++i;
   }
-  EXPECT_EQ(dec.decode_direct(10), 0x2A5u);
-  EXPECT_FALSE(dec.overrun());
+  EXPECT_EQ(dec.decode_bits(10), 0x2A5u);
+  EXPECT_TRUE(dec.finished());
 }
 
 }  // namespace
