@@ -24,7 +24,7 @@ struct DecoderIo {
   std::vector<LayerDecoder>& layers;
   int32_t step;  // residual step of the frame's temporal level, grid units
 
-  // Reads the residuals of one layer with a local copy of its range decoder, so that the decoder
+  // Reads the residuals of one layer with a local copy of its rANS decoder, so that the decoder
   // state stays in registers over the layer instead of going through memory at every decision.
   struct Coder {
     RansDecoder rc;

@@ -3,7 +3,7 @@
 // Layer l's chunk holds, for every frame, the residuals of the vertices of layer l (and the
 // predictor choice of that layer and frame), so a client that stops after layer l's chunk can
 // still decode layers 1..l of every frame. Each chunk is split into segments (one per key-frame
-// interval), each an independent range-coded stream with fresh models.
+// interval), each an independent rANS-coded chunk with fresh models.
 #pragma once
 
 #include <cstddef>

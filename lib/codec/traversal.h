@@ -11,7 +11,7 @@
 //             encoder: residual = value - prediction (it may first move value, see encoder.cpp),
 //                      write it, return it;
 //             decoder: read residual, value = prediction + residual, return it.
-//       (A coder lives for one layer of one frame, so the decoder keeps its range decoder in
+//       (A coder lives for one layer of one frame, so the decoder keeps its rANS decoder in
 //       registers over the whole layer.)
 //   template <class Cost> int choose(uint32_t layer, Cost cost);
 //       the predictor (kPredictLinear or kPredictPatch) of a layer > 1 in adaptive mode;

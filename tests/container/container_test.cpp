@@ -368,8 +368,8 @@ TEST_F(Corrupt, CorruptChunkBytes) {
   const json& view = doc_.json["bufferViews"][v];
   size_t off = view.value("byteOffset", size_t(0)), len = view["byteLength"].get<size_t>();
   for (size_t i = 0; i < len; ++i) doc_.buffers[0][off + i] = uint8_t(i * 37 + 11);
-  // Either refused or decoded to something: never a crash or hang. Random bytes usually pass the
-  // range decoder, so only require no crash here.
+  // Either refused or decoded to something: never a crash or hang. (Random bytes rarely end like a
+  // valid rANS chunk, but the requirement here is only: no crash.)
   try {
     container::decode_document(doc_);
   } catch (const Error&) {

@@ -481,7 +481,7 @@ Mutation mutate(const std::vector<uint8_t>& original, size_t header_size, uint32
     }
     case 9: {
       // Well-formed layout, wrong content: one layer chunk replaced by a copy of another (the
-      // chunk table adjusted), so every segment table and range coder starts on foreign bytes.
+      // chunk table adjusted), so every segment table and rANS decoder starts on foreign bytes.
       const size_t to = rng.below(layer_count), from = rng.below(layer_count);
       std::vector<std::vector<uint8_t>> chunks;
       size_t pos = header_size;
