@@ -29,23 +29,28 @@ KG_POINTS = [0.02, 0.15]
 
 DISCUSSION = """## Where our numbers differ from the paper, and why
 
-- **The non-linear predictor pays, a lot.** LOPC is 18-30% below LOLPC (paper: about 13%), while
-  the authors' own FAMC implementation measured its non-linear predictor *worse* than its linear
-  one on every sequence (anchors.md). Our patch predictor builds the ring normal by Newell's method
-  over the ordered ring (no eigen-solve, no sign ambiguity), fixes x by the first ring vertex, and
-  falls back to linear per direction only where a frame is degenerate; the encoder also picks the
-  predictor per layer and frame from exact entropy-coder costs, not from a squared-error proxy.
-- **Layered linear is worse than single-resolution linear here** (LOLPC above SRPC by 4-7%),
-  where the paper has layered linear below SRPC. The coarse layers' rings span large triangles,
-  and averaging their motion predicts a vertex worse than the few close, earlier-visited
-  neighbours of the single-resolution traversal. The gains of layering come with the non-linear
-  predictor: LOPC vs SRPC is 25% on Chicken (paper 5.5%) and 14% on Cow (paper 14%).
-- **LBPC vs SRPC** matches the paper on Cow (20% vs 19%) and exceeds it on Chicken (35% vs 17%).
+(The percentages are in the per-sequence lists above, from this run.)
+
+- **The non-linear predictor pays, a lot** (LOPC against LOLPC, LBPC against LBLPC: two to three
+  times the paper's 13-15%), while the authors' own FAMC implementation measured its non-linear
+  predictor *worse* than its linear one on every sequence (anchors.md). Our patch predictor builds
+  the ring normal by Newell's method over the ordered ring (no eigen-solve, no sign ambiguity),
+  fixes x by the first ring vertex, and falls back to linear per direction only where a frame is
+  degenerate; the encoder also picks the predictor per layer and frame from exact entropy-coder
+  costs, not from a squared-error proxy.
+- **Layered linear is worse than single-resolution linear here** (LOLPC above SRPC by a few
+  percent), where the paper has layered linear below SRPC. The coarse layers' rings span large
+  triangles, and averaging their motion predicts a vertex worse than the few close,
+  earlier-visited neighbours of the single-resolution traversal. The gains of layering come with
+  the non-linear predictor (LOPC and LBPC against SRPC are well beyond the paper's figures).
 - **Beyond the paper:** hierarchical B-frames (GOP 16), the automatic layer count (12 layers on
-  these meshes) and rate-distortion optimised quantization (10-17%) together bring the best mode
-  to 4.7 bpvf on Chicken at KG 0.02 (FAMC 8.87) and 5.25 bpvf on Cow at KG 0.15 (FAMC 6.62).
-  These rates are the stream alone; the self-contained glTF (connectivity in Draco, JSON) is
-  measured by scripts/compare-gltfpack.py.
+  these meshes), rate-distortion optimised quantization on a d/8 grid with coarser steps at the
+  deepest B levels, and adaptive context modelling bring the best mode far below FAMC's layered
+  coder (the "best mode" lines above). These rates are the stream alone; the self-contained glTF
+  (connectivity in Draco, JSON) is measured by scripts/compare-gltfpack.py.
+- **Entropy coder:** stream version 3 codes each residual as one symbol of an adaptive 16-symbol
+  model with rANS (spec/bitstream-entropy.md); it is about 1-2.5% larger than version 2's binary
+  range coder on these sequences and decodes about 1.4 times faster.
 """.splitlines()
 
 
@@ -216,7 +221,7 @@ def main():
         if not os.path.exists(path):
             lines += [f"({name}.glb not found in {a.data}: skipped)", ""]
             continue
-        bits_range = range(9, 16) if name == "chicken" else range(7, 13)
+        bits_range = range(9, 16) if name == "chicken" else range(7, 14)  # cow needs q13 to reach KG 0.02
         if a.quick:
             bits_range = list(bits_range)[::2]
         curves = {}

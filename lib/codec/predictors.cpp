@@ -109,7 +109,7 @@ inline void patch_unrounded(const LocalFrame& c, const LocalFrame& r, const int3
 }
 
 // One direction (from ref) of the linear or patch predictor at coding position k, unrounded.
-inline void direction(int mode, const FrameRefs& f, FrameData ref, uint32_t v, size_t k, uint32_t n, double out[3]) {
+__attribute__((always_inline)) inline void direction(int mode, const FrameRefs& f, FrameData ref, uint32_t v, size_t k, uint32_t n, double out[3]) {
   if (mode == kPredictPatch && n >= 3 && f.cur_memo->valid()[k] && ref.memo->valid()[k])
     return patch_unrounded(f.cur_memo->local()[k], ref.memo->local()[k], ref.grid + size_t(v) * 3, out);
   linear_unrounded(ref.grid, v, n, f.cur_memo->ring_sum(k), ref.memo->ring_sum(k), out);

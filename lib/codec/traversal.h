@@ -48,16 +48,16 @@ constexpr int kContextsPerLayer = (kMagnitudeClasses + 1) * kContextsPerAxisSet;
 // Activity class of a vertex: from the mean residual magnitude (|rx|+|ry|+|rz|) of its
 // neighbourhood in this frame, all of which is already coded. Returns kMagnitudeClasses for an
 // empty neighbourhood.
+// The class is the number of binary digits of t = floor(2 * sum / n) (twice the mean, so that a
+// mean of 0.5 is class 1), at most kMagnitudeClasses - 1. t has at least k digits exactly when
+// 2 * sum >= n * 2^(k-1), so the class is counted with comparisons instead of a 64-bit division.
 inline int magnitude_class(const uint32_t* magnitude, Neighbourhood n) {
   if (n.count == 0) return kMagnitudeClasses;
   uint64_t sum = 0;
   for (uint32_t i = 0; i < n.count; ++i) sum += magnitude[n.vertices[i]];
-  uint64_t mean2 = (2 * sum) / n.count;  // twice the mean, so that a mean of 0.5 is class 1
+  const uint64_t twice = 2 * sum;  // as the division did (wraps only for corrupt magnitudes)
   int c = 0;
-  while (mean2 && c < kMagnitudeClasses - 1) {
-    mean2 >>= 1;
-    ++c;
-  }
+  for (int k = 1; k < kMagnitudeClasses; ++k) c += twice >= (uint64_t(n.count) << (k - 1));
   return c;
 }
 
