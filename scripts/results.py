@@ -162,6 +162,8 @@ def speed_section(a):
     lines = [f"## Speed (one thread, best of {SPEED_REPEAT} runs)", "",
              f"Measured {datetime.date.today()}. Load average when the speed runs started: {os.getloadavg()[0]:.1f} "
              "(on a shared machine, times are", "upper bounds of the true cost).", "",
+             "Wall clock, and in brackets per CPU second of the benchmark thread (`strata bench` reports both; on a",
+             "loaded machine the CPU-time figure is the closer one to an idle core).", "",
              "| sequence | mode | bpvf | KG | encode (M vertex-frames/s) | decode (M vertex-frames/s) | streamed decode memory |",
              "|---|---|---|---|---|---|---|"]
     for name, q, flags in SPEED_RUNS:
@@ -170,7 +172,8 @@ def speed_section(a):
             continue
         r = bench(a.strata, path, flags, q, repeat=SPEED_REPEAT)
         lines.append(f"| {name} | {' '.join(flags)} -q {q} | {r['bpvf']:.2f} | {r['kg']:.4f} | "
-                     f"{r['encode_vertex_frames_per_second'] / 1e6:.2f} | {r['decode_vertex_frames_per_second'] / 1e6:.2f} | "
+                     f"{r['encode_vertex_frames_per_second'] / 1e6:.2f} ({r['encode_cpu_vertex_frames_per_second'] / 1e6:.2f}) | "
+                     f"{r['decode_vertex_frames_per_second'] / 1e6:.2f} ({r['decode_cpu_vertex_frames_per_second'] / 1e6:.2f}) | "
                      f"{r['streamed_decode_peak_bytes'] / 1024:.0f} KiB |")
     lines.append("")
     lines += ["The last column is the decoder's own peak working memory for a streamed decode (frame slots,",

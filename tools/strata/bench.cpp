@@ -1,5 +1,7 @@
 // strata bench: measures the codec on a glTF morph animation without writing anything:
 // rate (bpvf), error (KG, max, RMSE) and single-thread encode/decode throughput.
+#include <time.h>
+
 #include <chrono>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -26,6 +28,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// CPU time of the calling thread: on a shared machine the wall clock also counts the time other
+// processes held the core, the thread's CPU time does not (it still includes their cache misses).
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 void run_bench(const BenchArgs& a) {
   gltf::Document doc = gltf::read_document(a.input);
   std::vector<gltf::SequencePrimitive> prims = gltf::extract_sequences(doc);
@@ -39,15 +49,19 @@ void run_bench(const BenchArgs& a) {
     EncodeOptions eo = a.codec.encode_options();
     eo.threads = 1;
     Stream stream;
-    double t_encode = 1e30, t_decode = 1e30;
+    double t_encode = 1e30, t_decode = 1e30, cpu_encode = 1e30, cpu_decode = 1e30;
     std::vector<float> decoded;
     for (int r = 0; r < a.repeat; ++r) {
       t0 = std::chrono::steady_clock::now();
+      double c0 = thread_cpu_seconds();
       stream = encode_sequence(s, layers, eo);
       t_encode = std::min(t_encode, seconds_since(t0));
+      cpu_encode = std::min(cpu_encode, thread_cpu_seconds() - c0);
       t0 = std::chrono::steady_clock::now();
+      c0 = thread_cpu_seconds();
       decoded = decode_sequence(stream, layers, stream.header.layer_count);
       t_decode = std::min(t_decode, seconds_since(t0));
+      cpu_decode = std::min(cpu_decode, thread_cpu_seconds() - c0);
     }
     const std::vector<uint8_t> bytes = serialize(stream);
     // A streamed decode (one output frame buffer): the decoder's own peak working memory.
@@ -87,6 +101,8 @@ void run_bench(const BenchArgs& a) {
     j["decompose_seconds"] = t_layers;
     j["encode_vertex_frames_per_second"] = double(vf) / t_encode;
     j["decode_vertex_frames_per_second"] = double(vf) / t_decode;
+    j["encode_cpu_vertex_frames_per_second"] = double(vf) / cpu_encode;
+    j["decode_cpu_vertex_frames_per_second"] = double(vf) / cpu_decode;
     j["streamed_decode_peak_bytes"] = streamed_peak;
     if (a.json) {
       std::cout << j.dump() << "\n";
@@ -97,6 +113,8 @@ void run_bench(const BenchArgs& a) {
                 << e.max_abs << "\n"
                 << "  encode " << double(vf) / t_encode / 1e6 << " M vertex-frames/s, decode " << double(vf) / t_decode / 1e6
                 << " M vertex-frames/s (one thread, best of " << a.repeat << ")\n"
+                << "  per CPU second of the thread: encode " << double(vf) / cpu_encode / 1e6 << ", decode "
+                << double(vf) / cpu_decode / 1e6 << " M vertex-frames/s\n"
                 << "  streamed decode working memory " << streamed_peak / 1024 << " KiB (" << double(streamed_peak) / s.vertex_count
                 << " bytes per vertex)\n";
     }
