@@ -241,8 +241,11 @@ TEST(SymbolModelTest, FloorAfterALongRun) {
   SymbolModel m;
   for (int i = 0; i < 1000; ++i) m.update(7);
   EXPECT_EQ(m.freq(7), kProbOne - 15);
-  for (int s = 0; s < 16; ++s)
-    if (s != 7) EXPECT_EQ(m.freq(s), 1u);
+  for (int s = 0; s < 16; ++s) {
+    if (s != 7) {
+      EXPECT_EQ(m.freq(s), 1u) << "symbol " << s;
+    }
+  }
 }
 
 TEST(RansCoder, FinishResetsTheEncoder) {
