@@ -62,7 +62,13 @@ void check_header(const StreamHeader& h) {
   require(h.layer_count >= 1 && h.layer_count <= uint32_t(kMaxLayers),
           "stream layer count " + std::to_string(h.layer_count) + " is outside 1..32");
   require(h.group_size >= 1 && h.group_size <= 1024, "stream group size is outside 1..1024");
-  require(h.keyframe_interval == 0 || h.keyframe_interval >= 1, "bad key-frame interval");
+  // Every K is meaningful (0 and K >= F: one segment; else ceil(F / K) segments, section 4), but
+  // segment_count() and coding_order() work in 32 bits: the segment bounds s * K + K reach
+  // F + K - 1, which must not wrap (it would give a wrong segment count and frames never coded).
+  require(h.keyframe_interval == 0 || h.keyframe_interval >= h.frame_count ||
+              uint64_t(h.frame_count) + h.keyframe_interval - 1 <= 0xFFFFFFFFu,
+          "stream key-frame interval " + std::to_string(h.keyframe_interval) + " with " +
+              std::to_string(h.frame_count) + " frames: segment bounds overflow 32 bits");
   require(std::isfinite(h.step) && h.step > 0, "stream quantization step is not a positive finite number");
   require(uint8_t(h.predictor) <= 2, "unknown predictor mode " + std::to_string(int(h.predictor)));
   require(h.layer_vertex_counts.size() == h.layer_count, "layer vertex count table has the wrong size");

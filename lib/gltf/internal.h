@@ -31,4 +31,12 @@ std::vector<uint8_t> read_file(const std::string& path, const std::string& what)
 
 std::string join_path(const std::string& dir, const std::string& relative);
 
+// The file an external URI (buffer or image) names, resolved against the document's folder.
+// Only relative references that stay inside that folder are accepted: a URI with a scheme
+// ("file:", "http:", ...), an absolute path, a ".." segment or a NUL byte is an Error naming
+// `what`, thrown before the file system is touched, so a downloaded .gltf cannot make strata
+// read (and embed into its output) a file elsewhere on the machine. Symbolic links inside the
+// folder are followed as they are.
+std::string local_file(const std::string& base_dir, const std::string& uri, const std::string& what);
+
 }  // namespace strata::gltf::detail

@@ -1,4 +1,5 @@
 // Reading a glTF 2.0 document: GLB container or JSON, buffers resolved, everything checked.
+#include <cctype>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -57,6 +58,28 @@ std::string uri_decode(const std::string& uri) {
 std::string join_path(const std::string& dir, const std::string& relative) {
   if (dir.empty()) return relative;
   return (std::filesystem::path(dir) / relative).string();
+}
+
+std::string local_file(const std::string& base_dir, const std::string& uri, const std::string& what) {
+  // RFC 3986 scheme: a letter, then letters, digits, "+", "-", "." up to the first ":".
+  size_t colon = uri.find(':');
+  if (colon != std::string::npos && colon > 0 && std::isalpha(static_cast<unsigned char>(uri[0]))) {
+    bool scheme = true;
+    for (size_t i = 1; i < colon; ++i) {
+      const unsigned char c = static_cast<unsigned char>(uri[i]);
+      scheme = scheme && (std::isalnum(c) || c == '+' || c == '-' || c == '.');
+    }
+    require(!scheme, what + ": URI '" + uri + "' has a scheme (only data: URIs and relative file names are read)");
+  }
+  const std::string decoded = uri_decode(uri);
+  require(!decoded.empty(), what + ": empty URI");
+  require(decoded.find('\0') == std::string::npos, what + ": URI '" + uri + "' contains a NUL byte");
+  const std::filesystem::path relative(decoded);
+  require(!relative.has_root_name() && !relative.has_root_directory(),
+          what + ": URI '" + uri + "' is an absolute path (only files in the document's folder are read)");
+  for (const auto& part : relative)
+    require(part != "..", what + ": URI '" + uri + "' leaves the document's folder (\"..\")");
+  return join_path(base_dir, decoded);
 }
 
 void check_buffer_views(const Document& doc) {
@@ -163,8 +186,7 @@ void load_buffers(Document& doc, const Container& container, uint64_t input_byte
         bytes = detail::base64_decode(u, comma + 1, where);
       } else {
         require(external_files, where + ": external buffer '" + u + "' (only data: URIs and the GLB BIN chunk are read here)");
-        std::string path = detail::join_path(doc.base_dir, detail::uri_decode(u));
-        bytes = detail::read_file(path, where);
+        bytes = detail::read_file(detail::local_file(doc.base_dir, u, where), where);
       }
       total += bytes.size();
     } else if (i == 0 && container.bin) {

@@ -75,9 +75,9 @@ void embed_images(Document& doc) {
     std::string uri = image["uri"].get<std::string>();
     std::string mime = mime_of(uri);
     if (mime.empty()) continue;  // unknown type: copied beside the file instead (copy_images)
-    std::vector<uint8_t> bytes = detail::read_file(detail::join_path(doc.base_dir, detail::uri_decode(uri)),
-                                                   doc.name + ": images[" + std::to_string(i) + "]");
-    require(!bytes.empty(), doc.name + ": images[" + std::to_string(i) + "]: empty image file");
+    const std::string where = doc.name + ": images[" + std::to_string(i) + "]";
+    std::vector<uint8_t> bytes = detail::read_file(detail::local_file(doc.base_dir, uri, where), where);
+    require(!bytes.empty(), where + ": empty image file");
     int view = add_buffer_view(doc, bytes.data(), bytes.size(), 0);
     image.erase("uri");
     image["bufferView"] = view;
@@ -95,10 +95,9 @@ void copy_images(const Document& doc, const std::string& out_dir) {
   for (size_t i = 0; i < n; ++i) {
     const json& image = doc.json["images"][i];
     if (!is_external_uri(image)) continue;
-    fs::path relative = detail::uri_decode(image["uri"].get<std::string>());
-    require(relative.is_relative(), doc.name + ": images[" + std::to_string(i) + "]: absolute image URI");
-    for (const auto& part : relative)
-      require(part != "..", doc.name + ": images[" + std::to_string(i) + "]: image URI leaves its directory");
+    const std::string uri = image["uri"].get<std::string>();
+    detail::local_file(doc.base_dir, uri, doc.name + ": images[" + std::to_string(i) + "]");  // refuses .., absolute
+    fs::path relative = detail::uri_decode(uri);
     fs::path target = to / relative;
     fs::create_directories(target.parent_path(), ec);
     fs::copy_file(from / relative, target, fs::copy_options::overwrite_existing, ec);

@@ -4,6 +4,9 @@
 
 #include <vector>
 
+#include "codec/stream.h"
+#include "common/error.h"
+
 using namespace strata;
 
 namespace {
@@ -90,4 +93,35 @@ TEST(FrameOrder, AllCombinationsAreValid) {
   for (uint32_t frames : {1u, 2u, 3u, 16u, 17u, 33u, 100u})
     for (uint32_t group : {1u, 2u, 3u, 4u, 8u, 16u, 32u})
       for (uint32_t key : {0u, 1u, 5u, 16u, 1000u}) check_valid(frames, group, key);
+}
+
+// The header's key-frame interval K is refused exactly when the 32-bit segment arithmetic of
+// segment_count() / coding_order() would wrap (K < F and F + K - 1 >= 2^32); every accepted
+// (F, K) gets the spec's ceil(F / K) segments (one for K = 0 and K >= F).
+TEST(FrameOrder, HeaderRefusesKeyFrameIntervalsWhoseSegmentBoundsWrap) {
+  StreamHeader h;
+  h.vertex_count = 3;
+  h.layer_vertex_counts = {3};
+  h.step = 1;
+  h.level_steps = {1};
+  h.error_bound = 0.5;
+  struct Case {
+    uint32_t frames, key;
+    bool valid;
+  };
+  const uint32_t max = 0xFFFFFFFFu;
+  for (const Case& c : {Case{10, 0, true}, Case{10, 1, true}, Case{10, 4, true}, Case{10, max, true},
+                        Case{max, 1, true}, Case{max, max, true}, Case{max, max - 1, false}, Case{max, 0x80000001u, false},
+                        Case{0x80000001u, 0x7FFFFFFFu, true}, Case{0x80000002u, 0x7FFFFFFFu, false},
+                        Case{0x80000000u, 0x80000001u, true}}) {
+    h.frame_count = c.frames;
+    h.keyframe_interval = c.key;
+    if (!c.valid) {
+      EXPECT_THROW(check_header(h), Error) << c.frames << " " << c.key;
+      continue;
+    }
+    EXPECT_NO_THROW(check_header(h)) << c.frames << " " << c.key;
+    const uint64_t expected = (c.key == 0 || c.key >= c.frames) ? 1 : (uint64_t(c.frames) + c.key - 1) / c.key;
+    EXPECT_EQ(segment_count(c.frames, c.key), expected) << c.frames << " " << c.key;
+  }
 }

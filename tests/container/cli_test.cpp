@@ -128,4 +128,35 @@ TEST_F(ContainerCli, BadInputGetsOneErrorLine) {
   }
 }
 
+// `strata decode` of a downloaded .gltf: an image URI outside the file's folder ("..", absolute)
+// is refused with one error line and no output, instead of the file being embedded in the GLB;
+// an image beside the file is embedded.
+TEST_F(ContainerCli, DecodeDoesNotEmbedFilesOutsideTheInputFolder) {
+  fs::create_directories(path("in"));
+  ASSERT_EQ(run("encode " + kSample + " -o " + path("in/c.gltf") + " -q 11").code, 0);
+  std::ofstream(path("secret.png"), std::ios::binary) << "SECRET-OUTSIDE";
+  std::ofstream(path("in/tex.png"), std::ios::binary) << "TEXTURE-BESIDE";
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const nlohmann::json original = nlohmann::json::parse(slurp(path("in/c.gltf")));
+  for (const std::string& uri : {std::string("../secret.png"), path("secret.png"), std::string("tex.png")}) {
+    nlohmann::json j = original;
+    j["images"] = nlohmann::json::array({{{"uri", uri}}});
+    std::ofstream(path("in/c.gltf")) << j.dump();
+    fs::remove(path("o.glb"));
+    Result r = run("decode " + path("in/c.gltf") + " -o " + path("o.glb"));
+    if (uri == "tex.png") {
+      ASSERT_EQ(r.code, 0) << r.err;
+      EXPECT_NE(slurp(path("o.glb")).find("TEXTURE-BESIDE"), std::string::npos);
+      continue;
+    }
+    EXPECT_NE(r.code, 0) << uri;
+    EXPECT_NE(r.err.find("images[0]"), std::string::npos) << r.err;
+    EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(path("o.glb"))) << uri;
+  }
+}
+
 }  // namespace

@@ -103,19 +103,24 @@ TEST(FuzzRegressions, EntryPointsDecodeValidInput) {
 
 // Bytes from an untrusted source never pull in a local file: with external_files = false (the
 // loader API and the harnesses) a buffer URI that is not a data: URI is an error, even when the
-// file exists; read_document's default still resolves it.
+// file exists; read_document's default still resolves it in the document's folder (and only
+// there: an absolute path is refused either way, tests/gltf Malformed.ExternalUris...).
 TEST(FuzzRegressions, UntrustedDocumentsDoNotReadLocalFiles) {
   const std::string work = strata_test::fresh_dir(strata_test::build_path("fuzz-work/external"));
   { std::ofstream(work + "/secret.bin", std::ios::binary) << std::string(16, 'x'); }
-  const std::string text = R"({"asset":{"version":"2.0"},"buffers":[{"uri":")" + work +
-                           R"(/secret.bin","byteLength":16}]})";
-  const auto* data = reinterpret_cast<const uint8_t*>(text.data());
-  try {
-    gltf::parse_document(data, text.size(), "", "untrusted.gltf", /*external_files=*/false);
-    ADD_FAILURE() << "the external buffer was read";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("external buffer"), std::string::npos) << e.what();
+  for (const std::string& uri : {std::string("secret.bin"), work + "/secret.bin"}) {
+    const std::string text = R"({"asset":{"version":"2.0"},"buffers":[{"uri":")" + uri + R"(","byteLength":16}]})";
+    const auto* data = reinterpret_cast<const uint8_t*>(text.data());
+    try {
+      gltf::parse_document(data, text.size(), work, "untrusted.gltf", /*external_files=*/false);
+      ADD_FAILURE() << "the external buffer was read";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("external buffer"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(strata_fuzz::c_api(data, text.size()));
+    if (uri == "secret.bin")
+      EXPECT_EQ(gltf::parse_document(data, text.size(), work, "trusted.gltf").buffers.at(0).size(), 16u);
+    else
+      EXPECT_THROW(gltf::parse_document(data, text.size(), work, "trusted.gltf"), Error);
   }
-  EXPECT_EQ(gltf::parse_document(data, text.size(), "", "trusted.gltf").buffers.at(0).size(), 16u);
-  EXPECT_FALSE(strata_fuzz::c_api(data, text.size()));
 }

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -140,6 +142,76 @@ TEST(Malformed, MissingBuffers) {
   EXPECT_ERROR(std::vector<uint8_t>(text.begin(), text.end()), "missing buffer");
   text = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAA"}]})";
   EXPECT_ERROR(std::vector<uint8_t>(text.begin(), text.end()), "missing data");
+}
+
+// A downloaded .gltf must not make strata read a file outside its own folder: an external buffer
+// or image URI that is absolute, has a scheme or a ".." segment (also %-escaped) is an Error,
+// thrown before any file is opened, and nothing is written. The same names inside the folder
+// (also in a subfolder) are read and embedded as before.
+TEST(Malformed, ExternalUrisOutsideTheDocumentFolderAreRefused) {
+  namespace fs = std::filesystem;
+  const std::string root = test::scratch_dir("uris");
+  const std::string folder = root + "/doc";
+  fs::create_directories(folder + "/textures");
+  const std::string secret = "SECRET-OUTSIDE-THE-FOLDER";
+  std::ofstream(root + "/secret.png", std::ios::binary) << secret;
+  std::ofstream(root + "/secret.bin", std::ios::binary) << secret;
+  std::ofstream(folder + "/textures/tex.png", std::ios::binary) << "TEXTURE-INSIDE";
+  std::ofstream(folder + "/data.bin", std::ios::binary) << std::string(12, 'b');
+  auto write = [&](const json& j) {
+    std::ofstream(folder + "/a.gltf") << j.dump();
+    return folder + "/a.gltf";
+  };
+  auto slurp = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const std::vector<std::string> hostile = {
+      "../secret.png", "%2E%2E/secret.png", "textures/../../secret.png", "textures%2F..%2F..%2Fsecret.png",
+      root + "/secret.png", "file://" + root + "/secret.png", "%2F" + root.substr(1) + "/secret.png",
+      "tex.png%00/../../secret.png"};
+  for (const std::string& uri : hostile) {
+    const std::string image_uri = uri;  // same names, with .bin, for the buffer
+    std::string bin_uri = uri.substr(0, uri.size() - 4) + ".bin";
+    if (uri.find("%00") != std::string::npos) bin_uri = uri;
+    // Buffers: refused on read.
+    json j = {{"asset", {{"version", "2.0"}}}, {"buffers", json::array({{{"byteLength", 12}, {"uri", bin_uri}}})}};
+    try {
+      read_document(write(j));
+      ADD_FAILURE() << "buffer URI " << bin_uri << " was read";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("buffers[0]"), std::string::npos) << m;
+      EXPECT_TRUE(m.find("folder") != std::string::npos || m.find("scheme") != std::string::npos ||
+                  m.find("NUL") != std::string::npos)
+          << m;
+    }
+    // Images: the document reads (images are not opened on read), writing a GLB (which embeds
+    // external images) or a .gltf elsewhere (which copies them) is refused and leaves no file.
+    j = {{"asset", {{"version", "2.0"}}}, {"images", json::array({{{"uri", image_uri}}})}};
+    const Document doc = read_document(write(j));
+    for (const std::string& out : {root + "/out.glb", root + "/elsewhere/out.gltf"}) {
+      fs::create_directories(root + "/elsewhere");
+      try {
+        write_document(doc, out);
+        ADD_FAILURE() << "image URI " << image_uri << " was read for " << out;
+      } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("images[0]"), std::string::npos) << e.what();
+      }
+      EXPECT_FALSE(fs::exists(out)) << out;
+    }
+    EXPECT_FALSE(fs::exists(root + "/elsewhere/secret.png"));
+  }
+  // Inside the folder: read, embedded, copied.
+  json j = {{"asset", {{"version", "2.0"}}},
+            {"buffers", json::array({{{"byteLength", 12}, {"uri", "data.bin"}}})},
+            {"images", json::array({{{"uri", "textures/tex.png"}}})}};
+  const Document doc = read_document(write(j));
+  EXPECT_EQ(doc.buffers.at(0), std::vector<uint8_t>(12, 'b'));
+  write_document(doc, root + "/out.glb");
+  EXPECT_NE(slurp(root + "/out.glb").find("TEXTURE-INSIDE"), std::string::npos);
+  write_document(doc, root + "/elsewhere/out.gltf");
+  EXPECT_EQ(slurp(root + "/elsewhere/textures/tex.png"), "TEXTURE-INSIDE");
 }
 
 TEST(Malformed, BufferViewOutsideBuffer) {
