@@ -17,6 +17,7 @@
 # Environment: STRATA_FUZZ_BUILD_DIR (build-fuzz), STRATA_FUZZ_FLAGS (extra libFuzzer flags).
 set -eu
 cd "$(dirname "$0")/.."
+./scripts/setup.sh  # clang-14, libclang-rt-14-dev, gltfpack (seeds); quick when already installed
 SECONDS_EACH="${1:-45}"
 [ $# -gt 0 ] && shift
 HARNESSES="${*:-gltf mesh_text stream container c_api}"

@@ -25,8 +25,23 @@ if [ -n "$missing" ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $missing >/dev/null
 fi
 
-# npm test tools (Khronos glTF-Validator), pinned by package-lock.json, installed into the repo.
-if [ ! -x node_modules/.bin/gltf-validator ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
+# npm test tools (Khronos glTF-Validator, three, playwright-core), pinned by package-lock.json,
+# installed into the repo when a package is missing or not at its locked version. (gltf-validator
+# has no .bin entry, so the old test of node_modules/.bin/gltf-validator reinstalled every time.)
+# A node_modules symlink (a git worktree sharing another checkout's) is never reinstalled: npm ci
+# would empty the directory it points to.
+installed() {
+  node -e 'const l = require("./package-lock.json");
+    for (const [p, v] of Object.entries(l.packages || {})) {
+      if (!p) continue;
+      let i;
+      try { i = require("./" + p + "/package.json"); } catch (e) { process.exit(1); }
+      if (i.version !== v.version) process.exit(1);
+    }' 2>/dev/null
+}
+if [ -L node_modules ]; then
+  installed || echo "setup: node_modules is a symlink and not at package-lock.json's versions (not reinstalled)" >&2
+elif ! installed; then
   echo "setup: installing npm test tools" >&2
   npm ci --no-audit --no-fund --loglevel=error >/dev/null
 fi
