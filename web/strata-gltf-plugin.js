@@ -34,6 +34,7 @@
 
 import { BufferAttribute } from 'three';
 import { decodeStream } from './strata-decoder.js';
+import { mapPointsToVertices } from './strata-vertex-map.js';
 
 export const EXTENSION_NAME = 'STRATA_morph_compression';
 const DRACO = 'KHR_draco_mesh_compression';
@@ -273,53 +274,6 @@ export class StrataPlugin {
     if (this.options.keepFrames) stats.frames = frames;
     this.stats.push(stats);
     if (this.options.onStats) this.options.onStats(stats);
-  }
-}
-
-// Draco points -> glTF vertices through the `_strata_vertex` attribute: triangles renumbered, each
-// attribute gathered (every point of a vertex must carry the same value), the map removed.
-function mapPointsToVertices(geometry, vertexCount) {
-  const map = geometry.attributes._strata_vertex;
-  if (!map || map.itemSize !== 1) fail('the Draco mesh has no vertex map attribute');
-  const points = map.count;
-  const pointVertex = map.array;
-  const covered = new Uint8Array(vertexCount);
-  for (let p = 0; p < points; ++p) {
-    const v = pointVertex[p];
-    if (v >= vertexCount) fail(`Draco point ${p} maps to vertex ${v}, but the primitive has ${vertexCount} vertices`);
-    covered[v] = 1;
-  }
-  const missing = covered.indexOf(0);
-  if (missing >= 0) fail(`no Draco point maps to vertex ${missing}`);
-  geometry.deleteAttribute('_strata_vertex');
-  for (const name of Object.keys(geometry.attributes)) {
-    const a = geometry.attributes[name];
-    const n = a.itemSize;
-    // Raw stored values (getComponent would denormalize): plain or interleaved layout.
-    const src = a.isInterleavedBufferAttribute ? a.data.array : a.array;
-    const stride = a.isInterleavedBufferAttribute ? a.data.stride : n;
-    const offset = a.isInterleavedBufferAttribute ? a.offset : 0;
-    const out = new src.constructor(vertexCount * n);
-    const set = new Uint8Array(vertexCount);
-    for (let p = 0; p < points; ++p) {
-      const v = pointVertex[p];
-      for (let c = 0; c < n; ++c) {
-        const value = src[p * stride + offset + c];
-        if (!set[v]) out[v * n + c] = value;
-        else if (!Object.is(out[v * n + c], value)) fail(`Draco points of vertex ${v} carry different ${name} values`);
-      }
-      set[v] = 1;
-    }
-    geometry.setAttribute(name, new BufferAttribute(out, n, a.normalized));
-  }
-  if (geometry.index) {
-    const index = geometry.index.array;
-    const out = new Uint32Array(index.length);
-    for (let i = 0; i < index.length; ++i) {
-      if (index[i] >= points) fail(`Draco index ${index[i]} out of range`);
-      out[i] = pointVertex[index[i]];
-    }
-    geometry.setIndex(new BufferAttribute(out, 1));
   }
 }
 

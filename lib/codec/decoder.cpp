@@ -14,6 +14,13 @@ namespace strata {
 
 namespace {
 
+// Vertex count of the stream's largest layer: the traversal's scratch holds one layer.
+uint32_t largest_layer(const StreamHeader& h) {
+  uint32_t largest = 0;
+  for (uint32_t count : h.layer_vertex_counts) largest = std::max(largest, count);
+  return largest;
+}
+
 struct LayerDecoder {
   RansDecoder rc{nullptr, 0};
   ResidualCoder residuals{kContextsPerLayer};
@@ -212,10 +219,9 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
   s.magnitude.assign(header.vertex_count, 0);
   // The traversal's scratch at its final size (decoder_table_bytes counts it so), so that growing
   // layer by layer never over-allocates.
-  uint32_t largest_layer = 0;
-  for (uint32_t count : header.layer_vertex_counts) largest_layer = std::max(largest_layer, count);
-  for (auto& p : s.scratch.prediction) p.reserve(size_t(largest_layer) * 3);
-  s.scratch.context.reserve(largest_layer);
+  const uint32_t largest = largest_layer(header);
+  for (auto& p : s.scratch.prediction) p.reserve(size_t(largest) * 3);
+  s.scratch.context.reserve(largest);
 }
 
 SequenceDecoder::~SequenceDecoder() = default;
@@ -256,11 +262,9 @@ bool SequenceDecoder::next(float* positions, uint32_t* frame_index) {
 uint64_t decoder_table_bytes(const StreamHeader& h) {
   // order, last_use, slot_of, emitted per frame; magnitude per vertex; the layer decoders; the
   // traversal's scratch (three predictions and a context per vertex of the largest layer).
-  uint64_t largest_layer = 0;
-  for (uint32_t count : h.layer_vertex_counts) largest_layer = std::max<uint64_t>(largest_layer, count);
   return uint64_t(h.frame_count) * (sizeof(CodedFrame) + 4 + 4 + 1) + uint64_t(h.vertex_count) * 4 +
          uint64_t(h.layer_count) * (sizeof(LayerDecoder) + size_t(kContextsPerLayer) * ResidualCoder::kBytesPerSet) +
-         largest_layer * (3 * 3 * sizeof(int32_t) + 1);
+         uint64_t(largest_layer(h)) * (3 * 3 * sizeof(int32_t) + 1);
 }
 
 uint64_t decoder_slot_bytes(const StreamHeader& h) {

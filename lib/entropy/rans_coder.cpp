@@ -11,9 +11,7 @@ constexpr uint8_t RansDecoder::kZeros[2];
 
 void RansEncoder::put_bits(uint32_t value, int count) {
   require(count >= 0 && count <= kMaxDirectBits, "rANS encoder: raw bit count outside 0..32");
-  int first = count % kMaxRawBitsPerSymbol;
-  if (first == 0) first = count < kMaxRawBitsPerSymbol ? count : kMaxRawBitsPerSymbol;
-  for (int left = count, n = first; left > 0; left -= n, n = kMaxRawBitsPerSymbol) {
+  for (int left = count, n = raw_first_symbol_bits(count); left > 0; left -= n, n = kMaxRawBitsPerSymbol) {
     const uint32_t v = uint32_t((uint64_t(value) >> (left - n)) & ((uint64_t(1) << n) - 1));
     const uint32_t shift = uint32_t(kProbBits - n);
     put(v << shift, 1u << shift);

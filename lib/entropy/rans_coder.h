@@ -63,6 +63,13 @@ struct BitModel {
   }
 };
 
+// Raw fields are split into symbols of at most 15 bits, the first symbol taking count mod 15
+// bits when that is not 0 (spec/bitstream-entropy.md). The width of the first symbol of a field
+// of `count` bits (0 <= count <= 32); encoder and decoder both split by it.
+constexpr int raw_first_symbol_bits(int count) {
+  return count % kMaxRawBitsPerSymbol != 0 ? count % kMaxRawBitsPerSymbol : count < kMaxRawBitsPerSymbol ? count : kMaxRawBitsPerSymbol;
+}
+
 class RansEncoder {
  public:
   // Records the symbol [start, start + freq) of [0, 2^15). freq >= 1, start + freq <= 2^15
@@ -148,9 +155,7 @@ class RansDecoder {
       return 0;
     }
     uint32_t value = 0;
-    int first = count % kMaxRawBitsPerSymbol;
-    if (first == 0) first = count < kMaxRawBitsPerSymbol ? count : kMaxRawBitsPerSymbol;
-    for (int left = count, n = first; left > 0; left -= n, n = kMaxRawBitsPerSymbol) {
+    for (int left = count, n = raw_first_symbol_bits(count); left > 0; left -= n, n = kMaxRawBitsPerSymbol) {
       const uint32_t shift = uint32_t(kProbBits - n);
       const uint32_t v = slot() >> shift;
       advance(v << shift, 1u << shift);

@@ -273,6 +273,16 @@ TEST(WebWasm, DecoderModuleRejectsBadArguments) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// The plugin's vertex map (web/strata-vertex-map.js) in node: points mapped back to vertices, and
+// an Error for each malformed map (no WebAssembly needed; skipped without three in node_modules).
+TEST(WebPlugin, VertexMapRefusesMalformedMaps) {
+  if (!has_program("node")) GTEST_SKIP() << "node is not installed";
+  const RunResult r = run("node " + source("tests/web/node_vertex_map.mjs"));
+  if (r.status == 77) GTEST_SKIP() << r.output;
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("8 passed"), std::string::npos) << r.output;
+}
+
 // Container cases for the browser test: INPUT encoded by `strata encode`, and as reference the
 // arrays `strata decode` writes for its first primitive (base POSITION = frame 0, then each
 // target's POSITION = frame k - frame 0), which the plugin must reproduce bit for bit. Returns
