@@ -49,16 +49,20 @@ constexpr int kContextsPerLayer = (kMagnitudeClasses + 1) * kContextsPerAxisSet;
 // neighbourhood in this frame, all of which is already coded. Returns kMagnitudeClasses for an
 // empty neighbourhood.
 // The class is the number of binary digits of t = floor(2 * sum / n) (twice the mean, so that a
-// mean of 0.5 is class 1), at most kMagnitudeClasses - 1. t has at least k digits exactly when
-// 2 * sum >= n * 2^(k-1), so the class is counted with comparisons instead of a 64-bit division.
+// mean of 0.5 is class 1), at most kMagnitudeClasses - 1 (spec/bitstream.md section 9). It is counted
+// without a 64-bit division: t has j + 1 digits when 2^j <= 2 * sum / n < 2^(j+1), and j is the
+// bit length of 2 * sum minus that of n, less one where n shifted to the same length exceeds
+// 2 * sum.
 inline int magnitude_class(const uint32_t* magnitude, Neighbourhood n) {
   if (n.count == 0) return kMagnitudeClasses;
   uint64_t sum = 0;
   for (uint32_t i = 0; i < n.count; ++i) sum += magnitude[n.vertices[i]];
   const uint64_t twice = 2 * sum;  // as the division did (wraps only for corrupt magnitudes)
-  int c = 0;
-  for (int k = 1; k < kMagnitudeClasses; ++k) c += twice >= (uint64_t(n.count) << (k - 1));
-  return c;
+  const uint64_t count = n.count;
+  if (twice < count) return 0;  // t = 0: no digits
+  const int shift = __builtin_clzll(count) - __builtin_clzll(twice);  // >= 0 since twice >= count
+  const int j = shift - ((count << shift) > twice ? 1 : 0);
+  return j + 1 < kMagnitudeClasses - 1 ? j + 1 : kMagnitudeClasses - 1;
 }
 
 // Codes the three residuals of vertex v (context set base ctx) and records its magnitude, the

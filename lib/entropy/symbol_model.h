@@ -85,8 +85,10 @@ struct SymbolModel {
     const int shift = kSymbolFirstShift + updates / kSymbolUpdatesPerShift;
     updates = uint8_t(updates + (updates < kSymbolWarmUp));
 #if defined(__SSE2__)
-    // d / 2^shift away from zero: d >> shift (floor) where d <= 0, -((-d) >> shift) (ceiling)
-    // where d > 0; arithmetic shifts. d and -d are in (-32768, 32768): no overflow in 16 bits.
+    // d / 2^shift away from zero: d >> shift (floor) where d <= 0, ((d - 1) >> shift) + 1
+    // (ceiling) where d > 0; arithmetic shifts. With the mask g = -1 where d > 0, else 0, both are
+    // ((d + g) >> shift) - g. d is in (-32768, 32768) and d + g >= 0 where g = -1: no overflow in
+    // 16 bits.
     const int16_t* t = kSymbolTargets.row[s];
     const __m128i count = _mm_cvtsi32_si128(shift);
     const __m128i zero = _mm_setzero_si128();
@@ -95,10 +97,8 @@ struct SymbolModel {
     const __m128i dlo = _mm_sub_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(t)), lo);
     const __m128i dhi = _mm_sub_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(t + 8)), hi);
     auto away = [&](__m128i d) {
-      const __m128i positive = _mm_cmpgt_epi16(d, zero);
-      const __m128i floor = _mm_sra_epi16(d, count);
-      const __m128i ceil = _mm_sub_epi16(zero, _mm_sra_epi16(_mm_sub_epi16(zero, d), count));
-      return _mm_or_si128(_mm_and_si128(positive, ceil), _mm_andnot_si128(positive, floor));
+      const __m128i g = _mm_cmpgt_epi16(d, zero);
+      return _mm_sub_epi16(_mm_sra_epi16(_mm_add_epi16(d, g), count), g);
     };
     _mm_storeu_si128(p, _mm_add_epi16(lo, away(dlo)));
     _mm_storeu_si128(p + 1, _mm_add_epi16(hi, away(dhi)));
