@@ -6,6 +6,7 @@
 #include <map>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "codec/codec.h"
 #include "codec/quantizer.h"
@@ -48,7 +49,8 @@ struct EncoderIo {
       // squared error it adds. The decoder never knows: it reads a residual.
       const int32_t step = io.step;
       const double offset = io.target[index] - double(prediction);
-      int32_t r = int32_t(std::floor(offset / step + 0.5));
+      // (|offset| < 2^31: target and prediction are within the grid limit.)
+      int32_t r = int32_t(floor_to_int(offset / step + 0.5));
       if (io.lambda > 0 && r != 0) {
         const int32_t nearer = r > 0 ? r - 1 : r + 1;
         const double e0 = offset - double(r) * step, e1 = offset - double(nearer) * step;
@@ -140,6 +142,7 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
   std::vector<uint32_t> magnitude(h.vertex_count, 0);
   // Memos (ring sums, local frames) of the frames still referenced, freed after their last use.
   std::map<uint32_t, FrameMemo> memo;
+  std::vector<FrameMemo> spare;  // memos of released frames, reused (their buffers keep their size)
   TraversalScratch scratch;
   std::map<uint32_t, size_t> last_use;
   for (size_t i = begin; i < end; ++i) {
@@ -157,6 +160,10 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
   for (size_t i = begin; i < end; ++i) {
     const CodedFrame& cf = order[i];
     FrameMemo& cur_memo = memo[cf.frame];
+    if (!spare.empty()) {
+      cur_memo = std::move(spare.back());
+      spare.pop_back();
+    }
     cur_memo.reset(h.vertex_count, h.layer_count);
     FrameRefs f{grid.data() + cf.frame * frame_size, &cur_memo, data(cf.past), data(cf.future)};
     const float* x = sequence.frame(cf.frame);
@@ -167,7 +174,12 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
     io.lambda = (last_use[cf.frame] == i ? lambda * kLeafLambdaFactor : lambda) * (kGridPerBound * kGridPerBound);
     code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), scratch, io);
     for (int32_t used : {int32_t(cf.frame), cf.past, cf.future})
-      if (used >= 0 && last_use[uint32_t(used)] == i) memo.erase(uint32_t(used));
+      if (used >= 0 && last_use[uint32_t(used)] == i) {
+        auto it = memo.find(uint32_t(used));
+        if (it == memo.end()) continue;  // listed twice (past == future)
+        spare.push_back(std::move(it->second));
+        memo.erase(it);
+      }
   }
   std::vector<std::vector<uint8_t>> out;
   for (auto& e : enc) out.push_back(e.rc.finish());

@@ -37,10 +37,12 @@ std::vector<uint8_t> level_steps_for(uint32_t group_size, bool rdo) {
 
 void quantize_frame(const float* positions, uint32_t vertex_count, double step, int32_t* grid) {
   require(step > 0 && std::isfinite(step), "quantization step must be positive and finite");
-  const double limit = double(1 << 30);
+  const int64_t limit = int64_t(1) << 30;
   for (size_t i = 0; i < size_t(vertex_count) * 3; ++i) {
-    const double g = std::floor(double(positions[i]) / step + 0.5);
-    if (!(std::fabs(g) < limit))
+    const double y = double(positions[i]) / step + 0.5;
+    // |y| < 2^31 (NaN fails too) before the conversion; then |floor(y)| < 2^30 exactly.
+    const int64_t g = std::fabs(y) < double(limit) * 2 ? floor_to_int(y) : limit;
+    if (!(g < limit && g > -limit))
       throw Error("quantization step " + std::to_string(step) + " is too small for coordinate " +
                   std::to_string(positions[i]) + " (grid limit 2^30)");
     grid[i] = int32_t(g);

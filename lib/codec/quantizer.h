@@ -36,6 +36,14 @@ std::vector<uint8_t> level_steps_for(uint32_t group_size, bool rdo);
 // convention). Throws Error for bits outside 1..30 or an empty/degenerate frame 0.
 double step_for_bits(const MeshSequence& sequence, int bits);
 
+// floor(x) for |x| < 2^62 (the caller checks), without a libm call (std::floor is one on
+// x86-64 without SSE4.1): truncate toward zero, then step down for negative non-integers. Exact,
+// so it equals std::floor wherever both are defined.
+inline int64_t floor_to_int(double x) {
+  const int64_t t = int64_t(x);
+  return double(t) > x ? t - 1 : t;
+}
+
 // Grid coordinates of one frame (V*3 int32). Throws Error when a coordinate / step does not fit
 // in +-2^30 (step too small for the extent of the mesh).
 void quantize_frame(const float* positions, uint32_t vertex_count, double step, int32_t* grid);
