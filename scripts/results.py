@@ -155,22 +155,39 @@ SPEED_RUNS = [("chicken", 12, ["--order", "hier", "--predictor", "auto"]),
               ("dance", 11, ["--order", "hier", "--predictor", "auto"]),
               ("dance", 11, ["--order", "hier", "--predictor", "linear"])]
 SPEED_REPEAT = 5
+# The table is measured SPEED_ROUNDS times, one round over every run after the other, and each
+# figure is the best over the rounds: on a virtual machine a slow spell lasts seconds (the thread's
+# CPU time slows down with the wall clock, so it is not other processes) and would otherwise
+# decide a whole row (one round measured cow -24% and a later one +43% on the same binary).
+SPEED_ROUNDS = 3
+SPEED_KEYS = ["encode_vertex_frames_per_second", "encode_cpu_vertex_frames_per_second",
+              "decode_vertex_frames_per_second", "decode_cpu_vertex_frames_per_second"]
 
 
 def speed_section(a):
-    """The speed table: one thread, best of SPEED_REPEAT runs of `strata bench`."""
-    lines = [f"## Speed (one thread, best of {SPEED_REPEAT} runs)", "",
-             f"Measured {datetime.date.today()}. Load average when the speed runs started: {os.getloadavg()[0]:.1f} "
-             "(on a shared machine, times are", "upper bounds of the true cost).", "",
+    """The speed table: one thread, best of SPEED_ROUNDS x SPEED_REPEAT runs of `strata bench`."""
+    lines = [f"## Speed (one thread, best of {SPEED_ROUNDS} rounds x {SPEED_REPEAT} runs)", "",
+             f"Measured {datetime.date.today()} on {machine()}. Load average when the speed runs started: "
+             f"{os.getloadavg()[0]:.1f} (on a shared machine, times are", "upper bounds of the true cost).", "",
              "Wall clock, and in brackets per CPU second of the benchmark thread (`strata bench` reports both; on a",
              "loaded machine the CPU-time figure is the closer one to an idle core).", "",
              "| sequence | mode | bpvf | KG | encode (M vertex-frames/s) | decode (M vertex-frames/s) | streamed decode memory |",
              "|---|---|---|---|---|---|---|"]
-    for name, q, flags in SPEED_RUNS:
-        path = os.path.join(a.data, name + ".glb")
-        if not os.path.exists(path):
+    best = {}
+    for _ in range(SPEED_ROUNDS):
+        for i, (name, q, flags) in enumerate(SPEED_RUNS):
+            path = os.path.join(a.data, name + ".glb")
+            if not os.path.exists(path):
+                continue
+            r = bench(a.strata, path, flags, q, repeat=SPEED_REPEAT)
+            if i in best:
+                for k in SPEED_KEYS:
+                    r[k] = max(r[k], best[i][k])
+            best[i] = r
+    for i, (name, q, flags) in enumerate(SPEED_RUNS):
+        if i not in best:
             continue
-        r = bench(a.strata, path, flags, q, repeat=SPEED_REPEAT)
+        r = best[i]
         lines.append(f"| {name} | {' '.join(flags)} -q {q} | {r['bpvf']:.2f} | {r['kg']:.4f} | "
                      f"{r['encode_vertex_frames_per_second'] / 1e6:.2f} ({r['encode_cpu_vertex_frames_per_second'] / 1e6:.2f}) | "
                      f"{r['decode_vertex_frames_per_second'] / 1e6:.2f} ({r['decode_cpu_vertex_frames_per_second'] / 1e6:.2f}) | "
