@@ -96,12 +96,12 @@ void copy_images(const Document& doc, const std::string& out_dir) {
     const json& image = doc.json["images"][i];
     if (!is_external_uri(image)) continue;
     const std::string uri = image["uri"].get<std::string>();
-    detail::local_file(doc.base_dir, uri, doc.name + ": images[" + std::to_string(i) + "]");  // refuses .., absolute
-    fs::path relative = detail::uri_decode(uri);
-    fs::path target = to / relative;
+    // local_file refuses "..", absolute paths and the like, and gives the file the URI names.
+    const fs::path source = detail::local_file(doc.base_dir, uri, doc.name + ": images[" + std::to_string(i) + "]");
+    const fs::path target = to / fs::path(detail::uri_decode(uri));
     fs::create_directories(target.parent_path(), ec);
-    fs::copy_file(from / relative, target, fs::copy_options::overwrite_existing, ec);
-    require(!ec, doc.name + ": cannot copy image " + (from / relative).string() + ": " + ec.message());
+    fs::copy_file(source, target, fs::copy_options::overwrite_existing, ec);
+    require(!ec, doc.name + ": cannot copy image " + source.string() + ": " + ec.message());
   }
 }
 
