@@ -195,6 +195,36 @@ def speed_section(a):
     lines.append("")
     lines += ["The last column is the decoder's own peak working memory for a streamed decode (frame slots,",
               "local-frame memos, models; one output frame buffer is the caller's): O(V), independent of F.", ""]
+    lines += predictor_speed_lines(a)
+    return lines
+
+
+def predictor_speed_lines(a):
+    """The layer predictors alone (bench/bench_predictors.cpp), best of 3 repetitions."""
+    bench_bin = os.path.join(os.path.dirname(a.strata), "strata_bench")
+    if not os.path.exists(bench_bin):
+        return []
+    out = subprocess.run([bench_bin, "--benchmark_filter=Predict", "--benchmark_repetitions=3", "--benchmark_format=json"],
+                         capture_output=True, text=True).stdout
+    try:
+        best = {}
+        for b in json.loads(out)["benchmarks"]:
+            if b.get("run_type") != "iteration":
+                continue
+            name = b["run_name"]
+            if name not in best or b["items_per_second"] > best[name]["items_per_second"]:
+                best[name] = b
+    except (ValueError, KeyError):
+        return ["(predictor benchmark output could not be read)", ""]
+    lines = ["### The layer predictors alone (`strata_bench --benchmark_filter=Predict`, best of 3)", "",
+             "The prediction half of decoding a layer > 1, without entropy decoding: the finest layer of a subdivided",
+             "icosphere (2,562 vertices), three frames on a 2^12 grid. Patch/cold also computes the reference",
+             "frames' local frames; patch/warm only the current frame's (the usual case when decoding). /0: P frame,",
+             "/1: B frame.", "",
+             "| benchmark | M vertices/s | CPU time per layer |", "|---|---|---|"]
+    for name, b in best.items():
+        lines.append(f"| {name} | {b['items_per_second'] / 1e6:.2f} | {b['cpu_time']:.1f} {b['time_unit']} |")
+    lines.append("")
     return lines
 
 
@@ -295,7 +325,8 @@ def main():
         except (ValueError, KeyError):
             lines += ["(decomposition benchmark output could not be read)", ""]
     lines += DISCUSSION
-    lines += ["", "WebAssembly decoder throughput against the native decoder: [web.md](web.md)."]
+    lines += ["", "WebAssembly decoder throughput against the native decoder: [web.md](web.md).",
+              "", "Speed experiments that were measured and did not land: [speed-experiments.md](speed-experiments.md)."]
     with open(os.path.join(a.out, "README.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(os.path.join(a.out, "README.md"))
