@@ -47,12 +47,14 @@ Scene& scene() {
   return *shared;
 }
 
-// Fresh memos with the layer's ring sums in all three frames (what the traversal computes first).
+// A fresh memo of frame t with the layer's ring sums (what the traversal computes first).
+void reset_memo(Scene& s, int t) {
+  s.memo[t].reset(uint32_t(s.layers.layer_of_vertex.size()), uint32_t(s.layers.layer_count));
+  strata::compute_ring_sums(s.layers, s.span, strata::FrameRefs{s.grid[t].data(), &s.memo[t], {}, {}});
+}
+
 void reset_memos(Scene& s) {
-  for (int t = 0; t < 3; ++t) {
-    s.memo[t].reset(uint32_t(s.layers.layer_of_vertex.size()), uint32_t(s.layers.layer_count));
-    strata::compute_ring_sums(s.layers, s.span, strata::FrameRefs{s.grid[t].data(), &s.memo[t], {}, {}});
-  }
+  for (int t = 0; t < 3; ++t) reset_memo(s, t);
 }
 
 strata::FrameRefs refs(Scene& s, bool bidirectional) {
@@ -75,8 +77,7 @@ void run(benchmark::State& state, int mode, bool cold) {
     } else {
       // Only the current frame's local frames are new in a decoded frame.
       state.PauseTiming();
-      s.memo[1].reset(uint32_t(s.layers.layer_of_vertex.size()), uint32_t(s.layers.layer_count));
-      strata::compute_ring_sums(s.layers, s.span, strata::FrameRefs{s.grid[1].data(), &s.memo[1], {}, {}});
+      reset_memo(s, 1);
       state.ResumeTiming();
     }
     strata::predict_layer(mode, s.layers, layer, s.span, refs(s, bidirectional), out.data());

@@ -28,7 +28,7 @@ namespace {
 constexpr int kLocalM = 0, kLocalX = 3, kLocalY = 6, kLocalZ = 9;
 constexpr int kLocalFrameValues = 12;
 
-void flatten(const LocalFrame& f, double out[12]) {
+void flatten(const LocalFrame& f, double out[kLocalFrameValues]) {
   for (int a = 0; a < 3; ++a) {
     out[kLocalM + a] = f.m[a];
     out[kLocalX + a] = f.x[a];
@@ -39,7 +39,7 @@ void flatten(const LocalFrame& f, double out[12]) {
 
 // ---- spec/bitstream.md 7, one vertex at a time ----
 
-bool spec_local_frame(const int32_t* g, const uint32_t* ring, uint32_t n, const int64_t* s, double out[12]) {
+bool spec_local_frame(const int32_t* g, const uint32_t* ring, uint32_t n, const int64_t* s, double out[kLocalFrameValues]) {
   if (n < 3) return false;
   const double inv = 1.0 / double(n);
   double m[3];
@@ -81,20 +81,14 @@ struct SpecFrame {
   const FrameMemo* memo;  // its ring sums
 };
 
-std::vector<int64_t> sum_of(const FrameMemo& memo, size_t k) {
-  const int64_t* s = memo.ring_sum(k);
-  return {s[0], s[1], s[2]};
-}
-
 // lin(ref) or pat(ref) of the vertex v at coding position k, unrounded.
 void spec_direction(bool patch, const Layers& layers, uint32_t v, size_t k, SpecFrame cur, SpecFrame ref, double out[3]) {
   const uint32_t n = layers.neighbour_count(v);
   const int32_t* gv = ref.g + size_t(v) * 3;
-  const std::vector<int64_t> sc_v = sum_of(*cur.memo, k), sr_v = sum_of(*ref.memo, k);
-  const int64_t* sc = sc_v.data();
-  const int64_t* sr = sr_v.data();
+  const int64_t* sc = cur.memo->ring_sum(k);
+  const int64_t* sr = ref.memo->ring_sum(k);
   for (int a = 0; a < 3; ++a) out[a] = n == 0 ? double(gv[a]) : double(gv[a]) + double(sc[a] - sr[a]) * (1.0 / double(n));
-  double c[12], r[12];
+  double c[kLocalFrameValues], r[kLocalFrameValues];
   if (!patch || !spec_local_frame(cur.g, layers.neighbours_begin(v), n, sc, c) ||
       !spec_local_frame(ref.g, layers.neighbours_begin(v), n, sr, r))
     return;
@@ -240,10 +234,10 @@ TEST(Predictors, LocalFramesAndTheirDegeneracyAreTheSpecsBitForBit) {
   for (uint32_t i = 0; i < span.count; ++i) {
     const uint32_t v = span.vertices[i];
     const uint32_t n = s.layers.neighbour_count(v);
-    double frame[12];
+    double frame[kLocalFrameValues];
     if (n < 3)
       ++short_ring;
-    else if (spec_local_frame(s.grid[1].data(), s.layers.neighbours_begin(v), n, sum_of(fr.memo[1], span.first + i).data(), frame))
+    else if (spec_local_frame(s.grid[1].data(), s.layers.neighbours_begin(v), n, fr.memo[1].ring_sum(span.first + i), frame))
       ++valid;
     else
       ++degenerate;
@@ -257,8 +251,8 @@ TEST(Predictors, LocalFramesAndTheirDegeneracyAreTheSpecsBitForBit) {
   for (uint32_t i = 0; i < span.count; ++i) {
     const uint32_t v = span.vertices[i];
     const uint32_t n = s.layers.neighbour_count(v);
-    double frame[12];
-    const bool expected = spec_local_frame(s.grid[1].data(), s.layers.neighbours_begin(v), n, sum_of(fr.memo[1], span.first + i).data(), frame);
+    double frame[kLocalFrameValues];
+    const bool expected = spec_local_frame(s.grid[1].data(), s.layers.neighbours_begin(v), n, fr.memo[1].ring_sum(span.first + i), frame);
     ASSERT_EQ(fr.memo[1].valid()[span.first + i] != 0, expected) << "vertex " << i;
     if (!expected) continue;
     double got[kLocalFrameValues];
