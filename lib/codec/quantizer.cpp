@@ -3,6 +3,10 @@
 #include <cmath>
 #include <string>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "codec/predictors.h"
 #include "common/error.h"
 
@@ -50,7 +54,22 @@ void quantize_frame(const float* positions, uint32_t vertex_count, double step, 
 }
 
 void dequantize_frame(const int32_t* grid, uint32_t vertex_count, double step, float* positions) {
-  for (size_t i = 0; i < size_t(vertex_count) * 3; ++i) positions[i] = float(double(grid[i]) * step);
+  const size_t count = size_t(vertex_count) * 3;
+  size_t i = 0;
+#if defined(__SSE2__)
+  // Four coordinates per step. Each lane does what the scalar loop does (int32 to double is exact,
+  // one correctly rounded product, one correctly rounded narrowing), so the bytes are the same;
+  // GCC does not vectorize the mixed-width loop by itself at -O2, and this loop is the decoder's
+  // output stage (about 2% of decoding).
+  const __m128d s = _mm_set1_pd(step);
+  for (; i + 4 <= count; i += 4) {
+    const __m128i g = _mm_loadu_si128(reinterpret_cast<const __m128i*>(grid + i));
+    const __m128 lo = _mm_cvtpd_ps(_mm_mul_pd(_mm_cvtepi32_pd(g), s));
+    const __m128 hi = _mm_cvtpd_ps(_mm_mul_pd(_mm_cvtepi32_pd(_mm_srli_si128(g, 8)), s));
+    _mm_storeu_ps(positions + i, _mm_movelh_ps(lo, hi));
+  }
+#endif
+  for (; i < count; ++i) positions[i] = float(double(grid[i]) * step);
 }
 
 }  // namespace strata

@@ -254,6 +254,28 @@ TEST(Quantizer, StepForBitsIsDiagonalOverPowerOfTwo) {
   EXPECT_THROW(quantize_frame(s.positions.data(), 2, 1e-12, grid), Error);
 }
 
+TEST(Quantizer, DequantizeIsFloatOfGridTimesStepForEveryLength) {
+  // dequantize_frame works four coordinates at a time where it can: every length (tails of 0..3
+  // coordinates) and extreme values must give exactly float(double(g) * step), the rule of
+  // spec/bitstream.md, including products that round to a float subnormal, to infinity or at a
+  // rounding tie.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int32_t> any(-(1 << 30), 1 << 30);
+  const double steps[] = {1.0 / 4096, 0.1, 3.0, 1e-44, 1e300, 1.0 + std::ldexp(1.0, -29)};
+  for (double step : steps)
+    for (uint32_t vertices = 0; vertices <= 9; ++vertices) {
+      std::vector<int32_t> grid(size_t(vertices) * 3);
+      for (size_t i = 0; i < grid.size(); ++i) grid[i] = i % 5 == 0 ? (1 << 30) : i % 5 == 1 ? -(1 << 30) : any(rng);
+      std::vector<float> out(grid.size() + 1, -7.0f);
+      dequantize_frame(grid.data(), vertices, step, out.data());
+      for (size_t i = 0; i < grid.size(); ++i) {
+        const float expected = float(double(grid[i]) * step);
+        ASSERT_EQ(std::memcmp(&out[i], &expected, sizeof(float)), 0) << "step " << step << " index " << i;
+      }
+      EXPECT_EQ(out[grid.size()], -7.0f);  // nothing written past the end
+    }
+}
+
 TEST(Codec, StaticMeshWithManyFramesDecodes) {
   // All-zero residuals are the cheapest possible stream: the decoder's plausibility bound on the
   // frame count must still accept it.
