@@ -2,6 +2,10 @@
 
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace strata {
 
 namespace {
@@ -33,56 +37,114 @@ inline void linear_unrounded(const int32_t* ref, uint32_t v, uint32_t n, const i
   for (int a = 0; a < 3; ++a) out[a] = double(p[a]) + double(sc[a] - sr[a]) * inv;
 }
 
-// The local frame of N (ring sum s) in one frame. False when |N| < 3 or degenerate
-// (spec/bitstream.md 7, "The local frame of N in frame t").
-bool local_frame(const int32_t* grid, Neighbourhood n, const int64_t* s, LocalFrame& out) {
-  if (n.count < 3) return false;
-  const double inv = 1.0 / double(n.count);
-  double* m = out.m;
-  m[0] = double(s[0]) * inv;
-  m[1] = double(s[1]) * inv;
-  m[2] = double(s[2]) * inv;
-  // Newell's method: the sum of cross products of consecutive ring offsets. For a ring close to a
-  // plane this is the normal of its least-squares plane, and the counter-clockwise ring order
-  // makes it point outwards.
-  double nx = 0, ny = 0, nz = 0, spread = 0;
-  const int32_t* last = grid + size_t(n.vertices[n.count - 1]) * 3;
-  double px = double(last[0]) - m[0], py = double(last[1]) - m[1], pz = double(last[2]) - m[2];
-  for (uint32_t i = 0; i < n.count; ++i) {
-    const int32_t* q = grid + size_t(n.vertices[i]) * 3;
-    const double qx = double(q[0]) - m[0], qy = double(q[1]) - m[1], qz = double(q[2]) - m[2];
-    nx += py * qz - pz * qy;
-    ny += pz * qx - px * qz;
-    nz += px * qy - py * qx;
-    spread += qx * qx + qy * qy + qz * qz;
-    px = qx;
-    py = qy;
-    pz = qz;
+// 1 / sqrt(v[i]) for i < count, each exactly as the scalar expression rounds it: SQRTPD and DIVPD
+// round every lane correctly, like SQRTSD and DIVSD. Two vertices per instruction; but the point
+// is less the lanes than the independence: in the one-vertex-at-a-time loop every normalization
+// is a square root then a division on the critical path (about 30 cycles of latency, twice per
+// local frame) that out-of-order execution cannot hide behind the next vertex's long ring loop.
+void inverse_square_roots(const double* v, uint32_t count, double* out) {
+  uint32_t i = 0;
+#if defined(__SSE2__)
+  const __m128d one = _mm_set1_pd(1.0);
+  for (; i + 2 <= count; i += 2) _mm_storeu_pd(out + i, _mm_div_pd(one, _mm_sqrt_pd(_mm_loadu_pd(v + i))));
+#endif
+  for (; i < count; ++i) out[i] = 1.0 / std::sqrt(v[i]);
+}
+
+// Vertices per block of the local-frame passes: the block's scratch stays in L1.
+constexpr uint32_t kLocalFrameBlock = 64;
+
+// The local frames of the vertices span.vertices[begin, begin + count) (count <= kLocalFrameBlock)
+// in one frame, and whether each is valid: false where |N| < 3 or the ring is degenerate
+// (spec/bitstream.md 7, "The local frame of N in frame t"). The arithmetic of each vertex is the
+// spec's, in its order; it is only split into passes around the two normalizations.
+void local_frames_block(const int32_t* grid, const Layers& layers, LayerSpan span, uint32_t begin, uint32_t count,
+                        const FrameMemo& memo, LocalFrame* local, uint8_t* valid) {
+  double nn[kLocalFrameBlock], spread[kLocalFrameBlock], tt[kLocalFrameBlock], inv[kLocalFrameBlock];
+  // Pass 1: the mean, Newell's normal (unnormalized, in z) and the spread.
+  for (uint32_t j = 0; j < count; ++j) {
+    const size_t k = span.first + begin + j;
+    const Neighbourhood n = neighbourhood(layers, span.vertices[begin + j]);
+    valid[k] = 0;
+    nn[j] = 1.0;  // a harmless value for the lanes of rings without a frame
+    if (n.count < 3) continue;
+    const int64_t* s = memo.ring_sum(k);
+    const double inv_count = 1.0 / double(n.count);
+    LocalFrame& out = local[k];
+    double* m = out.m;
+    m[0] = double(s[0]) * inv_count;
+    m[1] = double(s[1]) * inv_count;
+    m[2] = double(s[2]) * inv_count;
+    // Newell's method: the sum of cross products of consecutive ring offsets. For a ring close to
+    // a plane this is the normal of its least-squares plane, and the counter-clockwise ring order
+    // makes it point outwards.
+    double nx = 0, ny = 0, nz = 0, sp = 0;
+    const int32_t* last = grid + size_t(n.vertices[n.count - 1]) * 3;
+    double px = double(last[0]) - m[0], py = double(last[1]) - m[1], pz = double(last[2]) - m[2];
+    for (uint32_t i = 0; i < n.count; ++i) {
+      const int32_t* q = grid + size_t(n.vertices[i]) * 3;
+      const double qx = double(q[0]) - m[0], qy = double(q[1]) - m[1], qz = double(q[2]) - m[2];
+      nx += py * qz - pz * qy;
+      ny += pz * qx - px * qz;
+      nz += px * qy - py * qx;
+      sp += qx * qx + qy * qy + qz * qz;
+      px = qx;
+      py = qy;
+      pz = qz;
+    }
+    const double norm2 = nx * nx + ny * ny + nz * nz;
+    // Degenerate when the ring is (nearly) collinear or collapsed. Scale-free: norm2 is an area
+    // squared, sp a length squared.
+    if (!(norm2 > 1e-12 * sp * sp)) continue;
+    out.z[0] = nx;
+    out.z[1] = ny;
+    out.z[2] = nz;
+    nn[j] = norm2;
+    spread[j] = sp;
+    valid[k] = 1;
   }
-  const double nn = nx * nx + ny * ny + nz * nz;
-  // Degenerate when the ring is (nearly) collinear or collapsed. Scale-free: nn is an area
-  // squared, spread a length squared.
-  if (!(nn > 1e-12 * spread * spread)) return false;
-  const double inv_n = 1.0 / std::sqrt(nn);
-  double* z = out.z;
-  z[0] = nx * inv_n;
-  z[1] = ny * inv_n;
-  z[2] = nz * inv_n;
-  const int32_t* f = grid + size_t(n.vertices[0]) * 3;
-  const double fx = double(f[0]) - m[0], fy = double(f[1]) - m[1], fz = double(f[2]) - m[2];
-  const double along = fx * z[0] + fy * z[1] + fz * z[2];
-  const double tx = fx - along * z[0], ty = fy - along * z[1], tz = fz - along * z[2];
-  const double tt = tx * tx + ty * ty + tz * tz;
-  if (!(tt > 1e-12 * spread)) return false;
-  const double inv_t = 1.0 / std::sqrt(tt);
-  double* x = out.x;
-  x[0] = tx * inv_t;
-  x[1] = ty * inv_t;
-  x[2] = tz * inv_t;
-  out.y[0] = z[1] * x[2] - z[2] * x[1];
-  out.y[1] = z[2] * x[0] - z[0] * x[2];
-  out.y[2] = z[0] * x[1] - z[1] * x[0];
-  return true;
+  inverse_square_roots(nn, count, inv);
+  // Pass 2: z normalized; x before normalization: the direction to the first ring vertex
+  // projected into the ring's plane.
+  for (uint32_t j = 0; j < count; ++j) {
+    const size_t k = span.first + begin + j;
+    tt[j] = 1.0;
+    if (!valid[k]) continue;
+    LocalFrame& out = local[k];
+    double* z = out.z;
+    z[0] = z[0] * inv[j];
+    z[1] = z[1] * inv[j];
+    z[2] = z[2] * inv[j];
+    const double* m = out.m;
+    const int32_t* f = grid + size_t(*layers.neighbours_begin(span.vertices[begin + j])) * 3;
+    const double fx = double(f[0]) - m[0], fy = double(f[1]) - m[1], fz = double(f[2]) - m[2];
+    const double along = fx * z[0] + fy * z[1] + fz * z[2];
+    const double tx = fx - along * z[0], ty = fy - along * z[1], tz = fz - along * z[2];
+    const double t2 = tx * tx + ty * ty + tz * tz;
+    if (!(t2 > 1e-12 * spread[j])) {
+      valid[k] = 0;
+      continue;
+    }
+    out.x[0] = tx;
+    out.x[1] = ty;
+    out.x[2] = tz;
+    tt[j] = t2;
+  }
+  inverse_square_roots(tt, count, inv);
+  // Pass 3: x normalized, y = z x x.
+  for (uint32_t j = 0; j < count; ++j) {
+    const size_t k = span.first + begin + j;
+    if (!valid[k]) continue;
+    LocalFrame& out = local[k];
+    double* x = out.x;
+    const double* z = out.z;
+    x[0] = x[0] * inv[j];
+    x[1] = x[1] * inv[j];
+    x[2] = x[2] * inv[j];
+    out.y[0] = z[1] * x[2] - z[2] * x[1];
+    out.y[1] = z[2] * x[0] - z[0] * x[2];
+    out.y[2] = z[0] * x[1] - z[1] * x[0];
+  }
 }
 
 // The local frames of a layer in frame f, unless its memo has them already.
@@ -90,11 +152,9 @@ void ensure_local_frames(const Layers& layers, uint32_t layer, LayerSpan span, F
   FrameMemo& memo = *f.memo;
   if (memo.has_local_frames(layer)) return;
   memo.set_has_local_frames(layer);
-  LocalFrame* local = memo.local();
-  uint8_t* valid = memo.valid();
-  for (uint32_t i = 0; i < span.count; ++i) {
-    const size_t k = span.first + i;
-    valid[k] = local_frame(f.grid, neighbourhood(layers, span.vertices[i]), memo.ring_sum(k), local[k]) ? 1 : 0;
+  for (uint32_t begin = 0; begin < span.count; begin += kLocalFrameBlock) {
+    const uint32_t count = span.count - begin < kLocalFrameBlock ? span.count - begin : kLocalFrameBlock;
+    local_frames_block(f.grid, layers, span, begin, count, memo, memo.local(), memo.valid());
   }
 }
 
