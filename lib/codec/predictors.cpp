@@ -175,7 +175,30 @@ __attribute__((always_inline)) inline void direction(int mode, const FrameRefs& 
   linear_unrounded(ref.grid, v, n, f.cur_memo->ring_sum(k), ref.memo->ring_sum(k), out);
 }
 
+// Vertices per block of predict_layer's main loop (its unrounded predictions stay in L1).
+constexpr uint32_t kPredictBlock = 64;
+
 }  // namespace
+
+void round_to_grid_n(const double* in, size_t count, int32_t* out) {
+  size_t i = 0;
+#if defined(__SSE2__)
+  // round_to_grid, two values per step, with the same result for every input: clamping y to
+  // [-limit, limit] first gives the two saturated cases (MAXPD returns its second operand, -limit,
+  // when y is NaN, as the scalar test does); inside that range truncation is exact and a
+  // negative non-integer steps down by one.
+  const __m128d half = _mm_set1_pd(0.5);
+  const __m128d lo = _mm_set1_pd(-double(kGridLimit)), hi = _mm_set1_pd(double(kGridLimit));
+  for (; i + 2 <= count; i += 2) {
+    const __m128d y = _mm_min_pd(_mm_max_pd(_mm_add_pd(_mm_loadu_pd(in + i), half), lo), hi);
+    const __m128i t = _mm_cvttpd_epi32(y);
+    const __m128d above = _mm_cmpgt_pd(_mm_cvtepi32_pd(t), y);  // all ones in a 64-bit lane: t > y
+    const __m128i step = _mm_shuffle_epi32(_mm_castpd_si128(above), _MM_SHUFFLE(3, 3, 2, 0));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + i), _mm_add_epi32(t, step));
+  }
+#endif
+  for (; i < count; ++i) out[i] = round_to_grid(in[i]);
+}
 
 void compute_ring_sums(const Layers& layers, LayerSpan span, const FrameRefs& f) {
   for (uint32_t i = 0; i < span.count; ++i) ring_sum(f.cur, neighbourhood(layers, span.vertices[i]), f.cur_memo->ring_sum(span.first + i));
@@ -195,19 +218,24 @@ void predict_layer(int mode, const Layers& layers, uint32_t layer, LayerSpan spa
     ensure_local_frames(layers, layer, span, f.past);
     if (f.future.grid) ensure_local_frames(layers, layer, span, f.future);
   }
-  for (uint32_t i = 0; i < span.count; ++i) {
-    const uint32_t v = span.vertices[i];
-    const size_t k = span.first + i;
-    const uint32_t n = layers.neighbour_count(v);
-    double p0[3];
-    direction(mode, f, f.past, v, k, n, p0);
-    if (f.future.grid) {
-      double p1[3];
-      direction(mode, f, f.future, v, k, n, p1);
-      for (int a = 0; a < 3; ++a) out[3 * i + a] = round_to_grid((p0[a] + p1[a]) * 0.5);
-    } else {
-      for (int a = 0; a < 3; ++a) out[3 * i + a] = round_to_grid(p0[a]);
+  // In blocks: the unrounded predictions of a block first, then their rounding in lanes.
+  double unrounded[3 * kPredictBlock];
+  for (uint32_t begin = 0; begin < span.count; begin += kPredictBlock) {
+    const uint32_t count = span.count - begin < kPredictBlock ? span.count - begin : kPredictBlock;
+    for (uint32_t j = 0; j < count; ++j) {
+      const uint32_t i = begin + j;
+      const uint32_t v = span.vertices[i];
+      const size_t k = span.first + i;
+      const uint32_t n = layers.neighbour_count(v);
+      double* p0 = unrounded + 3 * j;
+      direction(mode, f, f.past, v, k, n, p0);
+      if (f.future.grid) {
+        double p1[3];
+        direction(mode, f, f.future, v, k, n, p1);
+        for (int a = 0; a < 3; ++a) p0[a] = (p0[a] + p1[a]) * 0.5;
+      }
     }
+    round_to_grid_n(unrounded, size_t(count) * 3, out + size_t(begin) * 3);
   }
 }
 

@@ -95,4 +95,8 @@ inline int32_t round_to_grid(double x) {
   return t;
 }
 
+// round_to_grid of in[0, count) into out[0, count): the same value for every input (the layer
+// predictors round a block of predictions at a time with it).
+void round_to_grid_n(const double* in, size_t count, int32_t* out);
+
 }  // namespace strata

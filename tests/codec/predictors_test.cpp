@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -260,4 +261,26 @@ TEST(Predictors, LocalFramesAndTheirDegeneracyAreTheSpecsBitForBit) {
     for (int c = 0; c < kLocalFrameValues; ++c)
       ASSERT_EQ(std::memcmp(&got[c], &frame[c], sizeof(double)), 0) << "vertex " << i << " component " << c;
   }
+}
+
+TEST(Predictors, BlockRoundingIsRoundToGridForEveryInput) {
+  // round_to_grid_n rounds two values per SSE2 step: it must give round_to_grid's value for
+  // halves (up, also negative ones), values just beside them, both saturations, NaN, infinities
+  // and signed zeros, at every position and tail length.
+  const double limit = double(kGridLimit);
+  std::vector<double> values = {0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994, -0.49999999999999994,
+                                std::nextafter(0.5, 1.0), std::nextafter(-0.5, -1.0), limit - 0.5, limit - 0.6,
+                                limit, limit + 7, -limit, -limit - 0.5, -limit + 0.4, -limit - 1e9, 1e300, -1e300,
+                                std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                                std::numeric_limits<double>::quiet_NaN(), 123456.5, -123456.5, -7.25, 7.75, 1e-300};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> any(-2.0 * limit, 2.0 * limit);
+  for (int i = 0; i < 2000; ++i) values.push_back(i % 2 ? any(rng) : std::floor(any(rng)) + 0.5);
+  for (size_t offset = 0; offset < 3; ++offset)
+    for (size_t count : {size_t(0), size_t(1), size_t(2), size_t(3), values.size() - offset}) {
+      std::vector<int32_t> out(count + 1, 77);
+      round_to_grid_n(values.data() + offset, count, out.data());
+      for (size_t i = 0; i < count; ++i) ASSERT_EQ(out[i], round_to_grid(values[offset + i])) << "value " << values[offset + i];
+      EXPECT_EQ(out[count], 77);  // nothing written past the end
+    }
 }
