@@ -96,7 +96,10 @@ struct CostCoder {
   uint32_t layer;
   uint64_t total = 0;
   int32_t code(int ctx, size_t, int32_t prediction, int32_t& value) {
-    const int32_t r = value - prediction;
+    // Both are within +-2^30, so the difference can miss int32 by one: saturate (only the cost of
+    // such an offset matters here, and it is the highest anyway).
+    const int64_t d = int64_t(value) - int64_t(prediction);
+    const int32_t r = int32_t(d > INT32_MAX ? INT32_MAX : d < -INT32_MAX ? -INT32_MAX : d);
     total += io.cost(layer, ctx, r);
     return r;
   }
