@@ -326,7 +326,7 @@ def main():
             lines += ["(decomposition benchmark output could not be read)", ""]
     lines += DISCUSSION
     lines += ["", "WebAssembly decoder throughput against the native decoder: [web.md](web.md).",
-              "", "Speed experiments that were measured and did not land: [speed-experiments.md](speed-experiments.md)."]
+              "", "Speed experiments, landed and not, and what the targets would take: [speed-experiments.md](speed-experiments.md)."]
     with open(os.path.join(a.out, "README.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(os.path.join(a.out, "README.md"))
