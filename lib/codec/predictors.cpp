@@ -51,16 +51,27 @@ void inverse_square_roots(const double* v, uint32_t count, double* out) {
   for (; i < count; ++i) out[i] = 1.0 / std::sqrt(v[i]);
 }
 
-// Vertices per block of the local-frame passes: the block's scratch stays in L1.
-constexpr uint32_t kLocalFrameBlock = 64;
+// Vertices per block of the layer loops that work in passes (local frames, predict_layer): a
+// block's scratch stays in L1.
+constexpr uint32_t kBlockVertices = 64;
 
-// The local frames of the vertices span.vertices[begin, begin + count) (count <= kLocalFrameBlock)
+// The number of vertices of the block of span starting at begin.
+inline uint32_t block_count(LayerSpan span, uint32_t begin) {
+  return span.count - begin < kBlockVertices ? span.count - begin : kBlockVertices;
+}
+
+// The local frames of the vertices span.vertices[begin, begin + count) (count <= kBlockVertices)
 // in one frame, and whether each is valid: false where |N| < 3 or the ring is degenerate
 // (spec/bitstream.md 7, "The local frame of N in frame t"). The arithmetic of each vertex is the
 // spec's, in its order; it is only split into passes around the two normalizations.
 void local_frames_block(const int32_t* grid, const Layers& layers, LayerSpan span, uint32_t begin, uint32_t count,
-                        const FrameMemo& memo, LocalFrame* local, uint8_t* valid) {
-  double nn[kLocalFrameBlock], spread[kLocalFrameBlock], tt[kLocalFrameBlock], inv[kLocalFrameBlock];
+                        FrameMemo& memo) {
+  LocalFrame* local = memo.local();
+  uint8_t* valid = memo.valid();
+  // Each pass writes entries 0..count-1 of nn and tt before the lanes read them; they start
+  // zeroed because GCC's -Wmaybe-uninitialized cannot follow that across the passes (-Werror).
+  double nn[kBlockVertices] = {}, tt[kBlockVertices] = {};
+  double spread[kBlockVertices], inv[kBlockVertices];
   // Pass 1: the mean, Newell's normal (unnormalized, in z) and the spread.
   for (uint32_t j = 0; j < count; ++j) {
     const size_t k = span.first + begin + j;
@@ -152,10 +163,8 @@ void ensure_local_frames(const Layers& layers, uint32_t layer, LayerSpan span, F
   FrameMemo& memo = *f.memo;
   if (memo.has_local_frames(layer)) return;
   memo.set_has_local_frames(layer);
-  for (uint32_t begin = 0; begin < span.count; begin += kLocalFrameBlock) {
-    const uint32_t count = span.count - begin < kLocalFrameBlock ? span.count - begin : kLocalFrameBlock;
-    local_frames_block(f.grid, layers, span, begin, count, memo, memo.local(), memo.valid());
-  }
+  for (uint32_t begin = 0; begin < span.count; begin += kBlockVertices)
+    local_frames_block(f.grid, layers, span, begin, block_count(span, begin), memo);
 }
 
 // One direction of the patch predictor, unrounded, from the local frames c (current frame) and
@@ -174,9 +183,6 @@ __attribute__((always_inline)) inline void direction(int mode, const FrameRefs& 
     return patch_unrounded(f.cur_memo->local()[k], ref.memo->local()[k], ref.grid + size_t(v) * 3, out);
   linear_unrounded(ref.grid, v, n, f.cur_memo->ring_sum(k), ref.memo->ring_sum(k), out);
 }
-
-// Vertices per block of predict_layer's main loop (its unrounded predictions stay in L1).
-constexpr uint32_t kPredictBlock = 64;
 
 }  // namespace
 
@@ -219,9 +225,9 @@ void predict_layer(int mode, const Layers& layers, uint32_t layer, LayerSpan spa
     if (f.future.grid) ensure_local_frames(layers, layer, span, f.future);
   }
   // In blocks: the unrounded predictions of a block first, then their rounding in lanes.
-  double unrounded[3 * kPredictBlock];
-  for (uint32_t begin = 0; begin < span.count; begin += kPredictBlock) {
-    const uint32_t count = span.count - begin < kPredictBlock ? span.count - begin : kPredictBlock;
+  double unrounded[3 * kBlockVertices];
+  for (uint32_t begin = 0; begin < span.count; begin += kBlockVertices) {
+    const uint32_t count = block_count(span, begin);
     for (uint32_t j = 0; j < count; ++j) {
       const uint32_t i = begin + j;
       const uint32_t v = span.vertices[i];
