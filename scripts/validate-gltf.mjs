@@ -3,6 +3,8 @@
 // Prints one line per file: "<file>: errors E warnings W infos I hints H" and every error/warning.
 // Exit status 0 when no file has errors or warnings; 1 otherwise; 2 on usage or I/O problems.
 // --allow CODE (repeatable) turns issues with that code into acceptable ones (e.g. UNSUPPORTED_EXTENSION).
+// --count CODE (repeatable) appends " CODE N" to the file's line: how many issues of any severity
+// have that code (e.g. UNUSED_OBJECT, an info that never fails a file).
 import fs from 'node:fs';
 import path from 'node:path';
 import { createRequire } from 'node:module';
@@ -11,13 +13,15 @@ const validator = require('gltf-validator');
 
 const args = process.argv.slice(2);
 const allow = new Set();
+const counted = [];
 const files = [];
 for (let i = 0; i < args.length; ++i) {
   if (args[i] === '--allow') allow.add(args[++i]);
+  else if (args[i] === '--count') counted.push(args[++i]);
   else files.push(args[i]);
 }
 if (files.length === 0) {
-  console.error('usage: validate-gltf.mjs [--allow CODE]... FILE...');
+  console.error('usage: validate-gltf.mjs [--allow CODE]... [--count CODE]... FILE...');
   process.exit(2);
 }
 let bad = false;
@@ -34,7 +38,8 @@ for (const file of files) {
   });
   const issues = report.issues;
   const serious = issues.messages.filter((m) => m.severity <= 1 && !allow.has(m.code));
-  console.log(`${file}: errors ${issues.numErrors} warnings ${issues.numWarnings} infos ${issues.numInfos} hints ${issues.numHints}`);
+  const counts = counted.map((code) => ` ${code} ${issues.messages.filter((m) => m.code === code).length}`).join('');
+  console.log(`${file}: errors ${issues.numErrors} warnings ${issues.numWarnings} infos ${issues.numInfos} hints ${issues.numHints}${counts}`);
   for (const m of issues.messages) {
     if (m.severity <= 1) console.log(`  ${m.severity === 0 ? 'error' : 'warning'} ${m.code} ${m.pointer || ''}: ${m.message}`);
   }

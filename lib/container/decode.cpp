@@ -12,6 +12,7 @@
 #include "container/internal.h"
 #include "gltf/json_util.h"
 #include "gltf/accessor.h"
+#include "gltf/prune.h"
 
 namespace strata::container {
 
@@ -228,6 +229,7 @@ gltf::Document decode_document(const gltf::Document& document, const DecodeOptio
               refresh_min_max(doc, a.get<int>());
     }
   gltf::detail::remove_extension_declaration(doc.json, kExtensionName);
+  gltf::prune_unused_accessors(doc, document.json);
   return doc;
 }
 

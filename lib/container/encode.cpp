@@ -13,6 +13,7 @@
 #include "container/container.h"
 #include "container/internal.h"
 #include "gltf/accessor.h"
+#include "gltf/prune.h"
 #include "metrics/metrics.h"
 
 namespace strata::container {
@@ -457,6 +458,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
     }
   }
 
+  gltf::prune_unused_accessors(doc, input.json);  // e.g. the dropped NORMAL/TANGENT targets
   if (!result.primitives.empty()) detail::declare_required(doc.json, kExtensionName);
   if (!result.primitives.empty() || result.static_primitives > 0) detail::declare_required(doc.json, kDracoName);
   return result;

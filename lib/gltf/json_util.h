@@ -102,14 +102,14 @@ inline std::vector<std::string> split_path(const std::string& path) {
 }
 
 // Calls visit(value) for every integer at the path (a leaf that is an array of integers counts
-// each element), in document order.
-template <class Visit>
-void walk(json& node, const std::vector<std::string>& parts, size_t depth, Visit&& visit) {
+// each element), in document order. Json is json or const json.
+template <class Json, class Visit>
+void walk(Json& node, const std::vector<std::string>& parts, size_t depth, Visit&& visit) {
   if (depth == parts.size()) {
     if (node.is_number_integer()) {
       visit(node);
     } else if (node.is_array()) {
-      for (json& e : node)
+      for (Json& e : node)
         if (e.is_number_integer()) visit(e);
     }
     return;
@@ -117,7 +117,7 @@ void walk(json& node, const std::vector<std::string>& parts, size_t depth, Visit
   const std::string& part = parts[depth];
   if (part == "*") {
     if (node.is_array() || node.is_object())
-      for (json& child : node) walk(child, parts, depth + 1, visit);
+      for (Json& child : node) walk(child, parts, depth + 1, visit);
   } else if (node.is_object()) {
     auto it = node.find(part);
     if (it != node.end()) walk(*it, parts, depth + 1, visit);

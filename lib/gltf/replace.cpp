@@ -5,9 +5,8 @@
 // replaced takes over the new content in place, so accessor numbers (skins, animations, other
 // extensions) stay as they were; a shared one keeps its content and the slot points to the new
 // accessor. Accessors left unreferenced are then removed, and write_document's repack drops their
-// bufferViews. Accessor references
-// are found through the core glTF paths below plus EXT_mesh_gpu_instancing; an unknown
-// extension that points at a replaced accessor would not be seen (none is known to).
+// bufferViews. Accessor references are found through prune.h's accessor_reference_paths(); an
+// unknown extension that points at a replaced accessor would not be seen (none is known to).
 #include <algorithm>
 #include <set>
 #include <string>
@@ -16,6 +15,7 @@
 #include "common/error.h"
 #include "gltf/accessor.h"
 #include "gltf/json_util.h"
+#include "gltf/prune.h"
 #include "gltf/sequence.h"
 #include "gltf/sequence_internal.h"
 
@@ -28,46 +28,12 @@ using nlohmann::json;
 
 namespace {
 
-const char* kAccessorPaths[] = {
-    "/meshes/*/primitives/*/attributes/*", "/meshes/*/primitives/*/indices",   "/meshes/*/primitives/*/targets/*/*",
-    "/animations/*/samplers/*/input",      "/animations/*/samplers/*/output", "/skins/*/inverseBindMatrices",
-    "/nodes/*/extensions/EXT_mesh_gpu_instancing/attributes/*",
-};
-
-template <class Visit>
-void for_each_accessor_reference(json& root, Visit&& visit) {
-  for (const char* p : kAccessorPaths) detail::walk(root, detail::split_path(p), 0, visit);
-}
-
 // Removes the candidate accessors that nothing references any more, renumbering the rest.
 void remove_orphans(Document& doc, const std::set<size_t>& candidates) {
-  if (candidates.empty()) return;
-  size_t n = array_size(doc.json, "accessors", doc.name);
-  std::vector<bool> used(n, false);
-  for_each_accessor_reference(doc.json, [&](json& v) {
-    if (detail::is_index(v) && v.get<uint64_t>() < n) used[v.get<size_t>()] = true;
-  });
-  std::vector<int64_t> renumber(n, -1);
-  json kept = json::array();
-  for (size_t i = 0; i < n; ++i) {
-    if (!used[i] && candidates.count(i)) continue;
-    renumber[i] = int64_t(kept.size());
-    kept.push_back(doc.json["accessors"][i]);
-  }
-  for_each_accessor_reference(doc.json, [&](json& v) {
-    if (detail::is_index(v) && v.get<uint64_t>() < n) v = renumber[v.get<size_t>()];
-  });
-  doc.json["accessors"] = kept;
-}
-
-// How many references each accessor has, before any replacement.
-std::vector<size_t> reference_counts(json& root) {
-  size_t n = root.contains("accessors") ? root["accessors"].size() : 0;
-  std::vector<size_t> counts(n, 0);
-  for_each_accessor_reference(root, [&](json& v) {
-    if (detail::is_index(v) && v.get<uint64_t>() < n) ++counts[v.get<size_t>()];
-  });
-  return counts;
+  std::vector<bool> removable(array_size(doc.json, "accessors", doc.name), false);
+  for (size_t i : candidates)
+    if (i < removable.size()) removable[i] = true;
+  remove_unreferenced_accessors(doc, removable);
 }
 
 struct Retarget {
@@ -139,7 +105,7 @@ void rewrite_weights_animation(Document& doc, size_t mesh, const std::vector<flo
 void replace_sequences(Document& doc, const std::vector<SequencePrimitive>& sequences) {
   std::set<size_t> orphans;
   std::set<size_t> touched_meshes;
-  std::vector<size_t> references = reference_counts(doc.json);
+  std::vector<size_t> references = accessor_reference_counts(doc.json);
   Retarget retarget{doc, references, orphans};
   for (const SequencePrimitive& sp : sequences) {
     size_t meshes = array_size(doc.json, "meshes", doc.name);
