@@ -62,10 +62,21 @@ struct PrimitiveReport {
   int search_steps = 0;      // encoder runs of the target_kg search (0 without it)
 };
 
+// A primitive without morph targets that encode_document gave KHR_draco_mesh_compression. Its
+// float POSITION is quantized by Draco: lossy, within error_bound per coordinate (NORMAL,
+// TEXCOORD_n and COLOR_n are quantized as on animated primitives).
+struct StaticPrimitiveReport {
+  int mesh = -1;
+  int primitive = -1;
+  int position_bits = 0;   // Draco's POSITION quantization (0: not quantized, e.g. integer positions)
+  double error_bound = 0;  // half of Draco's grid step, largest axis range / (2^bits - 1)
+  double max_abs = 0;      // largest coordinate error, measured on Draco's own decoding
+};
+
 struct EncodeResult {
   gltf::Document document;
   std::vector<PrimitiveReport> primitives;
-  int static_primitives = 0;        // primitives without targets given KHR_draco
+  std::vector<StaticPrimitiveReport> static_primitives;
   int compacted_weight_accessors = 0;
   uint64_t weights_bytes_before = 0;  // dense output bytes of the compacted accessors
   uint64_t weights_bytes_after = 0;   // their sparse indices + values

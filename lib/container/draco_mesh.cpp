@@ -187,4 +187,17 @@ DracoChoice draco_encode_animated(uint32_t vertex_count, const std::vector<uint3
   return best;
 }
 
+std::vector<float> draco_decoded_floats(const DracoMesh& coded, size_t attribute, int components, uint32_t vertex_count,
+                                        size_t index_count, const std::string& where) {
+  std::unique_ptr<draco::Mesh> mesh = gltf::decode_draco_mesh(coded.bytes.data(), coded.bytes.size(), index_count, where);
+  require(mesh->num_points() == vertex_count && attribute < coded.unique_ids.size(),
+          where + ": Draco's decoding does not have the primitive's vertices");
+  const draco::PointAttribute* att = mesh->GetAttributeByUniqueId(coded.unique_ids[attribute]);
+  require(att != nullptr, where + ": attribute missing after Draco decoding");
+  std::vector<uint8_t> bytes = gltf::draco_attribute_bytes(*att, vertex_count, 5126, components, where);
+  std::vector<float> values(bytes.size() / sizeof(float));
+  std::memcpy(values.data(), bytes.data(), values.size() * sizeof(float));
+  return values;
+}
+
 }  // namespace strata::container::detail

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "common/error.h"
 #include "container/container.h"
@@ -288,26 +289,33 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 }
 
 // A static triangle primitive (no targets) through Draco, POSITION included and quantized so
-// that its error stays within `bound`. Returns false (primitive untouched) when Draco cannot
+// that its error stays within `bound`. Returns nothing (primitive untouched) when Draco cannot
 // carry it.
-bool encode_static(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs, size_t m, size_t p,
-                   double bound) {
+std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, gltf::Document& doc,
+                                                   std::vector<int>& refs, size_t m, size_t p, double bound) {
   const json& in_prim = input.json["meshes"][m]["primitives"][p];
-  if (!in_prim.contains("attributes") || !in_prim["attributes"].contains("POSITION")) return false;
-  if (in_prim.value("mode", 4) != 4 || in_prim.contains("targets")) return false;
-  if (in_prim.contains("extensions") && in_prim["extensions"].contains(kDracoName)) return false;
+  if (!in_prim.contains("attributes") || !in_prim["attributes"].contains("POSITION")) return {};
+  if (in_prim.value("mode", 4) != 4 || in_prim.contains("targets")) return {};
+  if (in_prim.contains("extensions") && in_prim["extensions"].contains(kDracoName)) return {};
   std::string where = input.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
   int position = in_prim["attributes"]["POSITION"].get<int>();
   gltf::AccessorInfo info = gltf::accessor_info(input, position);
-  if (info.count > 0xffffffffu || info.components != 3) return false;
+  if (info.count > 0xffffffffu || info.components != 3) return {};
   uint32_t V = uint32_t(info.count);
   std::vector<uint32_t> indices = primitive_indices(input, in_prim, V);
-  if (indices.empty() || indices.size() % 3 != 0 || uint64_t(V) > 3 * uint64_t(indices.size() / 3)) return false;
+  if (indices.empty() || indices.size() % 3 != 0 || uint64_t(V) > 3 * uint64_t(indices.size() / 3)) return {};
   std::vector<detail::DracoAttribute> attributes = static_attributes(input, in_prim, true, where);
-  for (auto& a : attributes) {
+  StaticPrimitiveReport report;
+  report.mesh = int(m);
+  report.primitive = int(p);
+  std::vector<float> xyz;  // float POSITION: the values Draco quantizes
+  size_t quantized = attributes.size();
+  for (size_t i = 0; i < attributes.size(); ++i) {
+    detail::DracoAttribute& a = attributes[i];
     if (a.name != "POSITION" || a.component_type != 5126) continue;
-    std::vector<float> xyz = gltf::read_accessor_floats(input, position);
-    double range = 0;
+    xyz = gltf::read_accessor_floats(input, position);
+    quantized = i;
+    double range = 0, magnitude = 0;
     for (int k = 0; k < 3; ++k) {
       double lo = xyz[size_t(k)], hi = lo;
       for (uint32_t v = 0; v < V; ++v) {
@@ -315,21 +323,32 @@ bool encode_static(const gltf::Document& input, gltf::Document& doc, std::vector
         hi = std::max(hi, double(xyz[size_t(v) * 3 + size_t(k)]));
       }
       range = std::max(range, hi - lo);
+      magnitude = std::max({magnitude, std::abs(lo), std::abs(hi)});
     }
     // Draco's grid: range / (2^bits - 1), error at most half of that.
     int bits = 1;
     while (bits < 30 && range / (std::ldexp(1.0, bits) - 1) / 2 > bound) ++bits;
     a.quantization_bits = bits;
+    report.position_bits = bits;
+    // Plus the float rounding of Draco's arithmetic: (x - min) * (1 / step) to the grid, then
+    // q * step + min back, each operation within half an ulp of its result (at most the range or
+    // the magnitude of the coordinates).
+    report.error_bound = range / (std::ldexp(1.0, bits) - 1) / 2 + (6 * range + magnitude) * std::ldexp(1.0, -24);
   }
   detail::DracoMesh draco;
   try {
     draco = detail::draco_encode(V, indices, attributes, {});
+    if (quantized < attributes.size()) {
+      std::vector<float> decoded = detail::draco_decoded_floats(draco, quantized, 3, V, indices.size(), where);
+      for (size_t i = 0; i < xyz.size(); ++i)
+        report.max_abs = std::max(report.max_abs, std::abs(double(decoded[i]) - double(xyz[i])));
+    }
   } catch (const Error&) {
-    return false;
+    return {};
   }
   json& prim = doc.json["meshes"][m]["primitives"][p];
   attach_draco(doc, refs, prim, draco, attributes, indices.size(), V);
-  return true;
+  return report;
 }
 
 // A weights output accessor whose every keyframe is all zeros or has exactly one weight of 1
@@ -423,7 +442,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
             }
           b = d > 0 ? std::sqrt(d) / std::ldexp(1.0, options.codec.bits) / 2 : 1e-6;
         }
-        if (encode_static(input, doc, refs, m, p, b)) ++result.static_primitives;
+        if (auto report = encode_static(input, doc, refs, m, p, b)) result.static_primitives.push_back(*report);
       }
     }
   }
@@ -460,7 +479,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
 
   gltf::prune_unused_accessors(doc, input.json);  // e.g. the dropped NORMAL/TANGENT targets
   if (!result.primitives.empty()) detail::declare_required(doc.json, kExtensionName);
-  if (!result.primitives.empty() || result.static_primitives > 0) detail::declare_required(doc.json, kDracoName);
+  if (!result.primitives.empty() || !result.static_primitives.empty()) detail::declare_required(doc.json, kDracoName);
   return result;
 }
 

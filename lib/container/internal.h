@@ -58,6 +58,11 @@ DracoChoice draco_encode_animated(uint32_t vertex_count, const std::vector<uint3
                                   const std::vector<DracoAttribute>& attributes, bool allow_edgebreaker,
                                   const std::string& where);
 
+// One float attribute of a sequentially coded mesh (points in vertex order) as a glTF reader
+// decodes it: vertex_count * components values. Throws Error naming `where`.
+std::vector<float> draco_decoded_floats(const DracoMesh& coded, size_t attribute, int components, uint32_t vertex_count,
+                                        size_t index_count, const std::string& where);
+
 // The values of an accessor converted to its own component type (normalized integers re-encoded
 // exactly), tightly packed: what Draco needs and what a subset copy needs.
 std::vector<uint8_t> accessor_bytes(const gltf::Document& doc, int accessor);

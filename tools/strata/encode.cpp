@@ -1,6 +1,7 @@
 // strata encode IN -o OUT: compresses every morph-animated primitive of a glTF file into the
 // STRATA_morph_compression container (Draco connectivity + the layered stream) and prints one
-// summary line (or one JSON object with --json).
+// summary line (or one JSON object with --json). A file without morph animation is written too
+// (static meshes as --keep-static says), with a note on stderr, and exits 0.
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +16,7 @@
 #include "common/error.h"
 #include "container/container.h"
 #include "gltf/document.h"
+#include "gltf/stored.h"
 
 namespace strata::cli {
 namespace {
@@ -32,19 +34,13 @@ struct EncodeArgs {
   bool json = false;
 };
 
-// The file plus the external buffers it references.
-uint64_t stored_bytes(const std::string& path, const gltf::Document& doc) {
-  uint64_t total = fs::file_size(path);
-  if (doc.json.contains("buffers"))
-    for (const auto& b : doc.json["buffers"]) {
-      if (!b.contains("uri") || !b["uri"].is_string()) continue;
-      std::string uri = b["uri"].get<std::string>();
-      if (uri.compare(0, 5, "data:") == 0) continue;
-      std::error_code ec;
-      fs::path file = fs::path(path).parent_path() / uri;
-      if (fs::is_regular_file(file, ec)) total += fs::file_size(file);
-    }
-  return total;
+// "a.gltf + a.bin + texture.png": the file and what it references (names as the URIs give them).
+std::string file_list(const gltf::StoredFiles& stored) {
+  std::string out = stored.files[0];
+  const size_t extra = stored.files.size() - 1;
+  if (extra > 3) return out + " + " + std::to_string(extra) + " files";
+  for (size_t i = 1; i < stored.files.size(); ++i) out += " + " + std::filesystem::path(stored.files[i]).filename().string();
+  return out;
 }
 
 std::string fixed(double v, int digits) {
@@ -67,12 +63,20 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   o.compact_weights = !a.dense_weights;
   if (a.verbose || isatty(2)) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
   container::EncodeResult r = container::encode_document(doc, o);
-  require(!r.primitives.empty(), a.input + ": no triangle primitive with POSITION morph targets to compress");
   gltf::write_document(r.document, a.output, container::write_options());
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  uint64_t in_bytes = stored_bytes(a.input, doc);
-  uint64_t out_bytes = stored_bytes(a.output, r.document);
+  // A pipeline runs encode on every asset: a file without morph animation is written all the same.
+  std::vector<std::string> notes;
+  if (r.primitives.empty())
+    notes.push_back("no morph animation to compress (no triangle primitive with POSITION morph targets); " +
+                    std::string(r.static_primitives.empty() ? "meshes written unchanged"
+                                                            : "static meshes written as KHR_draco_mesh_compression"));
+  for (const std::string& n : notes) std::cerr << "strata encode: " << a.input << ": " << n << "\n";
+
+  // Input and output counted alike: the file and every external buffer and image it references.
+  const gltf::StoredFiles in_files = gltf::stored_files(a.input), out_files = gltf::stored_files(a.output);
+  const uint64_t in_bytes = in_files.bytes, out_bytes = out_files.bytes;
   uint64_t vertex_frames = 0;
   double kg = 0, max_abs = 0, bound = 0;
   for (const auto& p : r.primitives) {
@@ -81,13 +85,22 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
     max_abs = std::max(max_abs, p.max_abs);
     bound = std::max(bound, p.error_bound);
   }
-  double bpvf = double(out_bytes) * 8 / double(vertex_frames);
+  double static_bound = 0, static_max_abs = 0;
+  for (const auto& p : r.static_primitives) {
+    static_bound = std::max(static_bound, p.error_bound);
+    static_max_abs = std::max(static_max_abs, p.max_abs);
+  }
+  const double ratio = double(in_bytes) / double(out_bytes);
+  const double bpvf = vertex_frames > 0 ? double(out_bytes) * 8 / double(vertex_frames) : 0;
   if (a.json) {
-    nlohmann::json j = {{"input", a.input}, {"output", a.output}, {"input_bytes", in_bytes}, {"output_bytes", out_bytes},
-                        {"ratio", double(in_bytes) / double(out_bytes)}, {"bpvf", bpvf}, {"kg", kg},
-                        {"max_abs", max_abs}, {"error_bound", bound}, {"seconds", seconds},
-                        {"static_primitives", r.static_primitives},
-                        {"weights_bytes_before", r.weights_bytes_before}, {"weights_bytes_after", r.weights_bytes_after}};
+    nlohmann::json j = {{"input", a.input}, {"output", a.output}, {"input_files", in_files.files},
+                        {"output_files", out_files.files}, {"input_bytes", in_bytes}, {"output_bytes", out_bytes},
+                        {"ratio", ratio}, {"kg", kg}, {"max_abs", max_abs}, {"error_bound", bound},
+                        {"seconds", seconds}, {"static_primitives", r.static_primitives.size()},
+                        {"static_error_bound", static_bound}, {"static_max_abs", static_max_abs},
+                        {"weights_bytes_before", r.weights_bytes_before}, {"weights_bytes_after", r.weights_bytes_after},
+                        {"notes", notes}};
+    j["bpvf"] = vertex_frames > 0 ? nlohmann::json(bpvf) : nlohmann::json();  // no vertex frames: null
     j["primitives"] = nlohmann::json::array();
     for (const auto& p : r.primitives)
       j["primitives"].push_back({{"mesh", p.mesh}, {"primitive", p.primitive}, {"vertices", p.vertices},
@@ -97,10 +110,14 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                                  {"draco_coding", p.edgebreaker ? "edgebreaker+vertex map" : "sequential"},
                                  {"header_bytes", p.header_bytes},
                                  {"layer_bytes", p.layer_bytes}, {"search_steps", p.search_steps}});
+    j["static"] = nlohmann::json::array();
+    for (const auto& p : r.static_primitives)
+      j["static"].push_back({{"mesh", p.mesh}, {"primitive", p.primitive}, {"position_bits", p.position_bits},
+                             {"error_bound", p.error_bound}, {"max_abs", p.max_abs}});
     std::cout << j.dump() << "\n";
     return;
   }
-  if (a.verbose)
+  if (a.verbose) {
     for (const auto& p : r.primitives) {
       uint64_t stream = p.header_bytes;
       for (uint64_t b : p.layer_bytes) stream += b;
@@ -110,9 +127,18 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                 << ")" << (p.search_steps ? ", " + std::to_string(p.search_steps) + " search runs" : std::string())
                 << "\n";
     }
-  std::cout << a.input << " -> " << a.output << ": " << in_bytes << " -> " << out_bytes << " bytes (ratio "
-            << fixed(double(in_bytes) / double(out_bytes), 2) << "), " << fixed(bpvf, 3) << " bpvf, KG " << fixed(kg, 4)
-            << ", max error " << max_abs << ", " << fixed(seconds, 2) << " s\n";
+    for (const auto& p : r.static_primitives)
+      std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": static, Draco POSITION " << p.position_bits
+                << " bits, max error " << p.max_abs << " (bound " << p.error_bound << ")\n";
+  }
+  std::cout << file_list(in_files) << " -> " << file_list(out_files) << ": " << in_bytes << " -> " << out_bytes
+            << " bytes (ratio " << fixed(ratio, 2) << ")";
+  if (!r.primitives.empty())
+    std::cout << ", " << fixed(bpvf, 3) << " bpvf, KG " << fixed(kg, 4) << ", max error " << max_abs;
+  if (!r.static_primitives.empty())
+    std::cout << ", " << r.static_primitives.size() << " static primitive" << (r.static_primitives.size() == 1 ? "" : "s")
+              << " as lossy Draco (max error " << static_max_abs << ", bound " << static_bound << ")";
+  std::cout << ", " << fixed(seconds, 2) << " s\n";
 }
 
 }  // namespace
@@ -131,7 +157,7 @@ void add_encode_command(CLI::App& app) {
   error->excludes(cmd->get_option("--bits"));
   cmd->add_flag("--sequential", args->sequential,
                 "code connectivity with Draco's sequential encoding only (default: edgebreaker + vertex map where exact and smaller)");
-  cmd->add_flag("--keep-static", args->keep_static, "leave primitives without morph targets uncompressed (default: KHR_draco)");
+  cmd->add_flag("--keep-static", args->keep_static, "leave primitives without morph targets uncompressed (default: KHR_draco, lossy: POSITION quantized within the animated primitives' error bound or the --bits/--step rule)");
   cmd->add_flag("--dense-weights", args->dense_weights, "keep a one-hot weights animation dense (default: sparse accessor)");
   cmd->add_flag("-v,--verbose", args->verbose, "progress and per-primitive details");
   cmd->add_flag("--json", args->json, "print the summary as one JSON object");

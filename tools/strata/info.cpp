@@ -17,6 +17,7 @@
 #include "common/error.h"
 #include "container/container.h"
 #include "gltf/gltf.h"
+#include "gltf/stored.h"
 
 namespace strata::cli {
 namespace {
@@ -59,19 +60,6 @@ uint64_t json_bytes(const std::string& path) {
   return fs::file_size(path);
 }
 
-// The JSON as stored (the GLB JSON chunk or the .gltf text): the document read has more, since the
-// reader gives decoded Draco data bufferViews of its own.
-json stored_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() >= 20 && bytes.compare(0, 4, "glTF") == 0) {
-    uint32_t n = uint32_t(uint8_t(bytes[12])) | uint32_t(uint8_t(bytes[13])) << 8 | uint32_t(uint8_t(bytes[14])) << 16 |
-                 uint32_t(uint8_t(bytes[15])) << 24;
-    if (n <= bytes.size() - 20) bytes = bytes.substr(20, n);
-  }
-  return json::parse(bytes, nullptr, false);
-}
-
 std::string human_bytes(uint64_t b) {
   std::ostringstream s;
   if (b < 10000)
@@ -96,7 +84,9 @@ void run(const InfoArgs& args) {
 
   json file = {{"file", args.file}, {"bytes", fs::file_size(args.file)}, {"json_bytes", json_bytes(args.file)}};
   json buffers = json::array();
-  const json stored = stored_json(args.file);
+  // The JSON as stored: the document read has more, since the reader gives decoded Draco data
+  // bufferViews of its own.
+  const json stored = gltf::read_stored_json(args.file);
   const json buffer_list = stored.is_object() && stored.contains("buffers") && stored["buffers"].is_array()
                                ? stored["buffers"]
                                : doc.json.value("buffers", json::array());
