@@ -3,8 +3,8 @@
 // Prints one line per file: "<file>: errors E warnings W infos I hints H" and every error/warning.
 // Exit status 0 when no file has errors or warnings; 1 otherwise; 2 on usage or I/O problems.
 // --allow CODE (repeatable) turns issues with that code into acceptable ones (e.g. UNSUPPORTED_EXTENSION).
-// --count CODE (repeatable) appends " CODE N" to the file's line: how many issues of any severity
-// have that code (e.g. UNUSED_OBJECT, an info that never fails a file).
+// --count CODE (repeatable) appends " CODE N" to the file's line, how many issues of any severity
+// have that code (e.g. UNUSED_OBJECT, an info that never fails a file), and lists each of them.
 import fs from 'node:fs';
 import path from 'node:path';
 import { createRequire } from 'node:module';
@@ -40,8 +40,9 @@ for (const file of files) {
   const serious = issues.messages.filter((m) => m.severity <= 1 && !allow.has(m.code));
   const counts = counted.map((code) => ` ${code} ${issues.messages.filter((m) => m.code === code).length}`).join('');
   console.log(`${file}: errors ${issues.numErrors} warnings ${issues.numWarnings} infos ${issues.numInfos} hints ${issues.numHints}${counts}`);
+  const severities = ['error', 'warning', 'info', 'hint'];
   for (const m of issues.messages) {
-    if (m.severity <= 1) console.log(`  ${m.severity === 0 ? 'error' : 'warning'} ${m.code} ${m.pointer || ''}: ${m.message}`);
+    if (m.severity <= 1 || counted.includes(m.code)) console.log(`  ${severities[m.severity]} ${m.code} ${m.pointer || ''}: ${m.message}`);
   }
   if (serious.length > 0) bad = true;
 }

@@ -10,43 +10,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_fixture.h"
+
 namespace {
+
+using strata::test::ContainerCli;
+using strata::test::Result;
 namespace fs = std::filesystem;
 
-const std::string kStrata = STRATA_BINARY_DIR "/bin/strata";
 const std::string kSample = STRATA_SOURCE_DIR "/samples/components.glb";
-
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-class ContainerCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (!fs::exists(kStrata)) GTEST_SKIP() << kStrata << " not built";
-    dir_ = std::string(STRATA_BINARY_DIR) + "/test-scratch/container-cli/" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  std::string path(const std::string& n) const { return dir_ + "/" + n; }
-  Result run(const std::string& args) const {
-    Result r;
-    int status = std::system((kStrata + " " + args + " >" + path("out.txt") + " 2>" + path("err.txt")).c_str());
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    auto slurp = [](const std::string& p) {
-      std::ifstream in(p);
-      std::stringstream s;
-      s << in.rdbuf();
-      return s.str();
-    };
-    r.out = slurp(path("out.txt"));
-    r.err = slurp(path("err.txt"));
-    return r;
-  }
-  std::string dir_;
-};
 
 TEST_F(ContainerCli, EncodeDecodeInfoCompare) {
   Result e = run("encode " + kSample + " -o " + path("c.glb") + " -q 11");

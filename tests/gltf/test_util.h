@@ -31,15 +31,16 @@ inline std::string scratch_dir(const std::string& name) {
 }
 
 // Runs the Khronos validator; returns its exit status (0 = no errors, no warnings), -1 when node or
-// the validator is not installed (callers skip).
-inline int run_validator(const std::string& file, std::string* output) {
+// the validator is not installed (callers skip). `options`: validate-gltf.mjs options
+// ("--allow CODE", "--count CODE").
+inline int run_validator(const std::string& file, std::string* output, const std::string& options = "") {
   std::string script = std::string(STRATA_SOURCE_DIR) + "/scripts/validate-gltf.mjs";
   if (!std::filesystem::exists(std::string(STRATA_SOURCE_DIR) + "/node_modules/gltf-validator")) return -1;
   // The log goes to the build tree, never beside the file (which may be in the source tree).
   const std::string log_dir = std::string(STRATA_BINARY_DIR) + "/validator-logs";
   std::filesystem::create_directories(log_dir);
   std::string log = log_dir + "/" + std::to_string(std::hash<std::string>{}(file)) + ".txt";
-  std::string command = "node '" + script + "' '" + file + "' > '" + log + "' 2>&1";
+  std::string command = "node '" + script + "' " + options + " '" + file + "' > '" + log + "' 2>&1";
   int rc = std::system(command.c_str());
   if (output) {
     FILE* f = std::fopen(log.c_str(), "rb");
