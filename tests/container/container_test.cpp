@@ -236,9 +236,24 @@ TEST(Container, VertexNormalsShareSeams) {
 }
 
 // JSON of `a` and `b` equal apart from accessors, bufferViews, buffers, the declarations and the
-// compressed primitives' attributes/indices/targets/extensions.
+// compressed primitives' attributes/indices/targets/extensions. Animation inputs and skins'
+// inverse bind matrices compare by the accessor they name (its JSON without its bufferView):
+// pruning the accessors the encoder stopped using renumbers the rest.
 void expect_same_apart_from_geometry(json a, json b) {
   for (json* j : {&a, &b}) {
+    auto resolve = [&](json& reference) {
+      if (!reference.is_number_integer() || !j->contains("accessors")) return;
+      json accessor = (*j)["accessors"].at(reference.get<size_t>());
+      accessor.erase("bufferView");
+      accessor.erase("byteOffset");
+      reference = accessor;
+    };
+    if (j->contains("animations"))
+      for (json& an : (*j)["animations"])
+        for (json& s : an["samplers"]) resolve(s["input"]);
+    if (j->contains("skins"))
+      for (json& skin : (*j)["skins"])
+        if (skin.contains("inverseBindMatrices")) resolve(skin["inverseBindMatrices"]);
     for (const char* k : {"accessors", "bufferViews", "buffers", "extensionsUsed", "extensionsRequired"}) j->erase(k);
     if (j->contains("meshes"))
       for (json& m : (*j)["meshes"])
