@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "common/files.h"
+
 namespace strata::gltf {
 
 struct Document {
@@ -22,6 +24,9 @@ struct Document {
   std::string name;
   // Directory that relative URIs (external images) are resolved against; empty = current dir.
   std::string base_dir;
+  // The files the document was read from: the input, then each external buffer (by identity, so
+  // write_document can refuse an output that would replace one of them).
+  std::vector<SourceFile> sources;
   // Compression extensions decoded (and removed) on read, e.g. "KHR_draco_mesh_compression".
   std::vector<std::string> decoded_extensions;
   // Every KHR_draco_mesh_compression primitive decoded on read: where it was and how many bytes
@@ -65,8 +70,11 @@ const std::vector<std::string>& default_buffer_view_paths();
 // embedded). Before writing, the buffers are repacked: only referenced bufferViews are kept, their
 // bytes copied into one buffer (4-byte aligned, or to byteStride's alignment), and renumbered.
 // External images are embedded into the GLB, or copied beside a .gltf written elsewhere.
-// Writes to a temporary file in the same directory and renames it when complete.
-void write_document(const Document& document, const std::string& path, const WriteOptions& options = {});
+// Every file (.glb, or .gltf + .bin + copied images) is written to a temporary beside it and all
+// are renamed only when all are complete (OutputFiles). A target that is one of document.sources
+// or an image the document references (by identity: also through "./", symlinks or hard links)
+// is refused before anything is written. Returns the files written and their sizes.
+std::vector<WrittenFile> write_document(const Document& document, const std::string& path, const WriteOptions& options = {});
 
 // The repack step of write_document on its own: returns the document with one buffer holding only
 // the referenced bufferViews (also useful to measure sizes).

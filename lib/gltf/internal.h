@@ -26,17 +26,21 @@ std::string base64_encode(const uint8_t* data, size_t size);
 // Percent-decoding of a URI (glTF URIs are RFC 3986; file names with spaces arrive as %20).
 std::string uri_decode(const std::string& uri);
 
-// Reads a whole file; throws Error naming `what` when it cannot.
-std::vector<uint8_t> read_file(const std::string& path, const std::string& what);
-
 std::string join_path(const std::string& dir, const std::string& relative);
 
-// The file an external URI (buffer or image) names, resolved against the document's folder.
-// Only relative references that stay inside that folder are accepted: a URI with a scheme
-// ("file:", "http:", ...), an absolute path, a ".." segment or a NUL byte is an Error naming
-// `what`, thrown before the file system is touched, so a downloaded .gltf cannot make strata
-// read (and embed into its output) a file elsewhere on the machine. Symbolic links inside the
-// folder are followed as they are.
+// The file name an external URI (buffer or image) gives, relative to the document's folder. Only
+// relative references that stay inside that folder are accepted: a URI with a scheme ("file:",
+// "http:", ...), an empty one, an absolute path, a ".." segment or a NUL byte (also when
+// percent-encoded, as in "%2e%2e/") is an Error naming `what`. Pure: the file system is not
+// touched, so the loader applies the same rule before it asks the application for a buffer.
+std::string relative_uri_path(const std::string& uri, const std::string& what);
+
+// The file an external URI names, resolved (symbolic links followed) against the document's
+// folder: relative_uri_path's rule, and then the resolved file must still be inside the folder (a
+// link in the folder to /etc/passwd is an Error; a link to another file in the folder is fine).
 std::string local_file(const std::string& base_dir, const std::string& uri, const std::string& what);
+
+// Reads the regular file an external URI names (local_file) and records it in doc.sources.
+std::vector<uint8_t> read_external(Document& doc, const std::string& uri, const std::string& what);
 
 }  // namespace strata::gltf::detail

@@ -2,7 +2,6 @@
 #include <cctype>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -22,19 +21,6 @@ using detail::member;
 using nlohmann::json;
 
 namespace detail {
-
-std::vector<uint8_t> read_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  require(bool(in), what + ": cannot open " + path);
-  in.seekg(0, std::ios::end);
-  std::streamoff size = in.tellg();
-  require(size >= 0, what + ": cannot read " + path);
-  in.seekg(0, std::ios::beg);
-  std::vector<uint8_t> data(static_cast<size_t>(size));
-  if (size > 0) in.read(reinterpret_cast<char*>(data.data()), size);
-  require(bool(in), what + ": cannot read " + path);
-  return data;
-}
 
 std::string uri_decode(const std::string& uri) {
   std::string out;
@@ -60,7 +46,7 @@ std::string join_path(const std::string& dir, const std::string& relative) {
   return (std::filesystem::path(dir) / relative).string();
 }
 
-std::string local_file(const std::string& base_dir, const std::string& uri, const std::string& what) {
+std::string relative_uri_path(const std::string& uri, const std::string& what) {
   // RFC 3986 scheme: a letter, then letters, digits, "+", "-", "." up to the first ":".
   size_t colon = uri.find(':');
   if (colon != std::string::npos && colon > 0 && std::isalpha(static_cast<unsigned char>(uri[0]))) {
@@ -79,7 +65,30 @@ std::string local_file(const std::string& base_dir, const std::string& uri, cons
           what + ": URI '" + uri + "' is an absolute path (only files in the document's folder are read)");
   for (const auto& part : relative)
     require(part != "..", what + ": URI '" + uri + "' leaves the document's folder (\"..\")");
-  return join_path(base_dir, decoded);
+  return decoded;
+}
+
+std::string local_file(const std::string& base_dir, const std::string& uri, const std::string& what) {
+  namespace fs = std::filesystem;
+  const std::string named = join_path(base_dir, relative_uri_path(uri, what));
+  std::error_code ec;
+  const fs::path folder = fs::canonical(base_dir.empty() ? "." : base_dir, ec);
+  require(!ec, what + ": cannot resolve the document's folder '" + base_dir + "': " + ec.message());
+  const fs::path file = fs::canonical(named, ec);
+  require(!ec, what + ": cannot open " + named + ": " + ec.message());
+  const fs::path inside = file.lexically_relative(folder);
+  require(!inside.empty() && *inside.begin() != "..",
+          what + ": URI '" + uri + "' resolves to " + file.string() +
+              ", outside the document's folder (a symbolic link?); only files in that folder are read");
+  return file.string();
+}
+
+std::vector<uint8_t> read_external(Document& doc, const std::string& uri, const std::string& what) {
+  SourceFile source;
+  // The path is resolved: opening it without following a link closes the gap to a swapped one.
+  std::vector<uint8_t> bytes = read_regular_file(local_file(doc.base_dir, uri, what), what, &source, /*no_follow=*/true);
+  doc.sources.push_back(source);
+  return bytes;
 }
 
 void check_buffer_views(const Document& doc) {
@@ -186,7 +195,7 @@ void load_buffers(Document& doc, const Container& container, uint64_t input_byte
         bytes = detail::base64_decode(u, comma + 1, where);
       } else {
         require(external_files, where + ": external buffer '" + u + "' (only data: URIs and the GLB BIN chunk are read here)");
-        bytes = detail::read_file(detail::local_file(doc.base_dir, u, where), where);
+        bytes = detail::read_external(doc, u, where);
       }
       total += bytes.size();
     } else if (i == 0 && container.bin) {
@@ -251,10 +260,29 @@ Document parse_document(const uint8_t* data, size_t size, const std::string& bas
   return doc;
 }
 
+namespace {
+
+// A file named .glb that does not start with the GLB magic (and is not JSON either, which glTF
+// readers detect by content): say so, rather than report the JSON parse error of binary or text.
+void check_glb_magic(const std::string& path, const std::vector<uint8_t>& data) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (char& c : extension) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (extension != ".glb" || (data.size() >= 4 && read_u32(data.data()) == kGlbMagic)) return;
+  size_t first = 0;
+  while (first < data.size() && std::isspace(data[first])) ++first;
+  require(first < data.size() && data[first] == '{', path + ": not a GLB file (no glTF magic)");
+}
+
+}  // namespace
+
 Document read_document(const std::string& path) {
-  std::vector<uint8_t> data = detail::read_file(path, path);
+  SourceFile input;
+  std::vector<uint8_t> data = read_regular_file(path, path, &input);
+  check_glb_magic(path, data);
   std::string dir = std::filesystem::path(path).parent_path().string();
-  return parse_document(data.data(), data.size(), dir, path);
+  Document doc = parse_document(data.data(), data.size(), dir, path);
+  doc.sources.insert(doc.sources.begin(), input);
+  return doc;
 }
 
 }  // namespace strata::gltf

@@ -1,11 +1,10 @@
 // Writing: repacking the buffers, embedding or copying external images, GLB/.gltf output via a
 // temporary file that is renamed when complete.
 #include <cctype>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,6 +65,18 @@ bool is_external_uri(const json& image) {
   return uri && uri->is_string() && uri->get<std::string>().compare(0, 5, "data:") != 0;
 }
 
+// The existing files the document's external images name: outputs must not replace them either.
+// (Every URI is joined as it is, also those local_file refuses: protecting more is harmless.)
+void add_image_sources(const Document& doc, std::vector<SourceFile>& sources) {
+  size_t n = array_size(doc.json, "images", doc.name);
+  for (size_t i = 0; i < n; ++i) {
+    const json& image = doc.json["images"][i];
+    if (!is_external_uri(image)) continue;
+    const std::string file = detail::join_path(doc.base_dir, detail::uri_decode(image["uri"].get<std::string>()));
+    if (const std::optional<FileId> id = file_id(file)) sources.push_back(SourceFile{file, *id, 0});
+  }
+}
+
 // GLB output: external images go into the binary chunk, so the file stands alone.
 void embed_images(Document& doc) {
   size_t n = array_size(doc.json, "images", doc.name);
@@ -76,7 +87,7 @@ void embed_images(Document& doc) {
     std::string mime = mime_of(uri);
     if (mime.empty()) continue;  // unknown type: copied beside the file instead (copy_images)
     const std::string where = doc.name + ": images[" + std::to_string(i) + "]";
-    std::vector<uint8_t> bytes = detail::read_file(detail::local_file(doc.base_dir, uri, where), where);
+    std::vector<uint8_t> bytes = detail::read_external(doc, uri, where);
     require(!bytes.empty(), where + ": empty image file");
     int view = add_buffer_view(doc, bytes.data(), bytes.size(), 0);
     image.erase("uri");
@@ -86,7 +97,7 @@ void embed_images(Document& doc) {
 }
 
 // .gltf output in another directory: copy the external images it still references.
-void copy_images(const Document& doc, const std::string& out_dir) {
+void copy_images(Document& doc, const std::string& out_dir, OutputFiles& out) {
   size_t n = array_size(doc.json, "images", doc.name);
   fs::path from = doc.base_dir.empty() ? fs::path(".") : fs::path(doc.base_dir);
   fs::path to = out_dir.empty() ? fs::path(".") : fs::path(out_dir);
@@ -96,22 +107,13 @@ void copy_images(const Document& doc, const std::string& out_dir) {
     const json& image = doc.json["images"][i];
     if (!is_external_uri(image)) continue;
     const std::string uri = image["uri"].get<std::string>();
-    // local_file refuses "..", absolute paths and the like, and gives the file the URI names.
-    const fs::path source = detail::local_file(doc.base_dir, uri, doc.name + ": images[" + std::to_string(i) + "]");
+    // read_external refuses "..", absolute paths and links out of the folder, and reads only
+    // regular files; the copy gets the name the URI gives, below the output's folder.
+    const std::vector<uint8_t> bytes = detail::read_external(doc, uri, doc.name + ": images[" + std::to_string(i) + "]");
     const fs::path target = to / fs::path(detail::uri_decode(uri));
     fs::create_directories(target.parent_path(), ec);
-    fs::copy_file(source, target, fs::copy_options::overwrite_existing, ec);
-    require(!ec, doc.name + ": cannot copy image " + source.string() + ": " + ec.message());
+    out.write(target.string(), {bytes});
   }
-}
-
-void write_bytes(const std::string& path, const std::vector<const std::vector<uint8_t>*>& parts) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  require(bool(out), "cannot create " + path);
-  for (const auto* part : parts)
-    if (!part->empty()) out.write(reinterpret_cast<const char*>(part->data()), std::streamsize(part->size()));
-  out.close();
-  require(bool(out), "cannot write " + path + " (disk full?)");
 }
 
 void put_u32(std::vector<uint8_t>& out, uint32_t v) {
@@ -133,9 +135,6 @@ std::string uri_encode(const std::string& name) {
   }
   return out;
 }
-
-// A temporary name beside the target, so the final rename stays on one file system.
-std::string temporary_name(const std::string& path) { return path + ".strata-tmp"; }
 
 }  // namespace
 
@@ -186,74 +185,59 @@ Document repack(const Document& document, const WriteOptions& options) {
   return doc;
 }
 
-void write_document(const Document& document, const std::string& path, const WriteOptions& options) {
+std::vector<WrittenFile> write_document(const Document& document, const std::string& path, const WriteOptions& options) {
   std::string ext = lower_extension(path);
   require(ext == ".glb" || ext == ".gltf", path + ": output must end in .glb or .gltf");
   bool glb = ext == ".glb";
   Document doc = document;
+  // Every file the document was read from or references, before anything is read or written.
+  std::vector<SourceFile> sources = doc.sources;
+  add_image_sources(doc, sources);
+  OutputFiles out(std::move(sources));
   if (glb) embed_images(doc);
   doc = repack(doc, options);
   fs::path out_path(path);
-  std::string out_dir = out_path.parent_path().string();
-  std::vector<std::string> temporaries;
-  auto cleanup = [&] {
-    std::error_code ec;
-    for (const auto& t : temporaries) fs::remove(t, ec);
-  };
-  try {
-    if (glb) {
-      std::string text = doc.json.dump();
-      std::vector<uint8_t> json_chunk(text.begin(), text.end());
-      json_chunk.resize((json_chunk.size() + 3) / 4 * 4, ' ');
-      std::vector<uint8_t> bin = doc.buffers.empty() ? std::vector<uint8_t>() : doc.buffers[0];
-      bin.resize((bin.size() + 3) / 4 * 4, 0);
-      uint64_t total = 12 + 8 + uint64_t(json_chunk.size()) + (bin.empty() ? 0 : 8 + uint64_t(bin.size()));
-      require(total <= 0xffffffffu, path + ": " + std::to_string(total) +
-                                        " bytes is over the 4 GiB GLB limit; write .gltf instead");
-      std::vector<uint8_t> header;
-      put_u32(header, 0x46546C67);
-      put_u32(header, 2);
-      put_u32(header, uint32_t(total));
-      put_u32(header, uint32_t(json_chunk.size()));
-      put_u32(header, 0x4E4F534A);
-      std::vector<uint8_t> bin_header;
-      if (!bin.empty()) {
-        put_u32(bin_header, uint32_t(bin.size()));
-        put_u32(bin_header, 0x004E4942);
-      }
-      temporaries.push_back(temporary_name(path));
-      write_bytes(temporaries.back(), {&header, &json_chunk, &bin_header, &bin});
-      fs::rename(temporaries.back(), path);
-    } else {
-      copy_images(doc, out_dir);
-      std::string bin_path;
-      if (!doc.buffers.empty()) {
-        if (options.embed_buffers) {
-          doc.json["buffers"][0]["uri"] = "data:application/octet-stream;base64," +
-                                          detail::base64_encode(doc.buffers[0].data(), doc.buffers[0].size());
-        } else {
-          std::string bin_name = out_path.stem().string() + ".bin";
-          bin_path = (out_path.parent_path() / bin_name).string();
-          doc.json["buffers"][0]["uri"] = uri_encode(bin_name);
-          temporaries.push_back(temporary_name(bin_path));
-          write_bytes(temporaries.back(), {&doc.buffers[0]});
-        }
-      }
-      std::string text = doc.json.dump(1);
-      std::vector<uint8_t> bytes(text.begin(), text.end());
-      bytes.push_back('\n');
-      temporaries.push_back(temporary_name(path));
-      write_bytes(temporaries.back(), {&bytes});
-      if (!bin_path.empty()) fs::rename(temporaries[0], bin_path);
-      fs::rename(temporaries.back(), path);
+  if (glb) {
+    std::string text = doc.json.dump();
+    std::vector<uint8_t> json_chunk(text.begin(), text.end());
+    json_chunk.resize((json_chunk.size() + 3) / 4 * 4, ' ');
+    std::vector<uint8_t> bin = doc.buffers.empty() ? std::vector<uint8_t>() : doc.buffers[0];
+    bin.resize((bin.size() + 3) / 4 * 4, 0);
+    uint64_t total = 12 + 8 + uint64_t(json_chunk.size()) + (bin.empty() ? 0 : 8 + uint64_t(bin.size()));
+    require(total <= 0xffffffffu, path + ": " + std::to_string(total) +
+                                      " bytes is over the 4 GiB GLB limit; write .gltf instead");
+    std::vector<uint8_t> header;
+    put_u32(header, 0x46546C67);
+    put_u32(header, 2);
+    put_u32(header, uint32_t(total));
+    put_u32(header, uint32_t(json_chunk.size()));
+    put_u32(header, 0x4E4F534A);
+    std::vector<uint8_t> bin_header;
+    if (!bin.empty()) {
+      put_u32(bin_header, uint32_t(bin.size()));
+      put_u32(bin_header, 0x004E4942);
     }
-  } catch (const fs::filesystem_error& e) {
-    cleanup();
-    throw Error(path + ": " + e.what());
-  } catch (...) {
-    cleanup();
-    throw;
+    out.write(path, {header, json_chunk, bin_header, bin});
+  } else {
+    copy_images(doc, out_path.parent_path().string(), out);
+    if (!doc.buffers.empty()) {
+      if (options.embed_buffers) {
+        doc.json["buffers"][0]["uri"] = "data:application/octet-stream;base64," +
+                                        detail::base64_encode(doc.buffers[0].data(), doc.buffers[0].size());
+      } else {
+        // The sidecar is named after the output; if that name is a file of the input, write()
+        // refuses it (the user picks another output name) rather than silently renaming it.
+        std::string bin_name = out_path.stem().string() + ".bin";
+        doc.json["buffers"][0]["uri"] = uri_encode(bin_name);
+        out.write((out_path.parent_path() / bin_name).string(), {doc.buffers[0]});
+      }
+    }
+    std::string text = doc.json.dump(1);
+    text += '\n';
+    out.write(path, {text});
   }
+  // The .gltf is written last, so it is renamed after the files it references.
+  return out.commit();
 }
 
 }  // namespace strata::gltf

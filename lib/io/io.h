@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/files.h"
 #include "common/mesh_sequence.h"
 
 namespace strata::io {
@@ -63,8 +64,10 @@ std::string obj_frame_file_name(size_t frame, size_t frame_count);
 
 // Writes every frame to directory/obj_frame_file_name(k, F), creating the directory if needed.
 // Refuses (throws Error) if the directory already holds .obj/.off files it would not overwrite,
-// so that reading the directory back gives exactly this sequence. Returns the paths written.
+// so that reading the directory back gives exactly this sequence, or if a frame file would be one
+// of `sources` (the files the sequence was read from, by identity). Each frame is written to a
+// temporary beside it and renamed when complete (OutputFiles). Returns the paths written.
 std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const std::string& directory,
-                                            const Progress& progress = {});
+                                            const Progress& progress = {}, const std::vector<SourceFile>& sources = {});
 
 }  // namespace strata::io

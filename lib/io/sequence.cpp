@@ -1,10 +1,7 @@
 // OBJ/OFF sequences: finding and ordering the frame files, assembling and writing sequences.
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <system_error>
 
@@ -168,7 +165,7 @@ std::string obj_frame_file_name(size_t frame, size_t frame_count) {
 }
 
 std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const std::string& directory,
-                                            const Progress& progress) {
+                                            const Progress& progress, const std::vector<SourceFile>& sources) {
   validate(sequence, sequence.name);
   const size_t frames = sequence.frame_count();
   std::error_code ec;
@@ -188,12 +185,10 @@ std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const 
   std::vector<std::string> written;
   for (size_t f = 0; f < frames; ++f) {
     const std::string path = (fs::path(directory) / obj_frame_file_name(f, frames)).string();
-    const std::string text = format_obj(sequence, f);
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path + ": cannot open for writing: " + std::strerror(errno));
-    out.write(text.data(), std::streamsize(text.size()));
-    out.close();
-    if (!out) throw Error(path + ": write failed");
+    // One frame at a time (a sequence may have thousands): each is complete once renamed.
+    OutputFiles out(sources);
+    out.write(path, {format_obj(sequence, f)});
+    out.commit();
     written.push_back(path);
     if (progress) progress(f + 1, frames);
   }

@@ -9,6 +9,7 @@
 #include "container/container.h"
 #include "container/internal.h"
 #include "gltf/accessor.h"
+#include "gltf/internal.h"
 #include "gltf/sequence_internal.h"
 #include "strata/strata.h"
 
@@ -42,20 +43,6 @@ std::string base64(const std::vector<uint8_t>& bytes) {
     out += k[(v >> 12) & 63];
     out += i + 1 < bytes.size() ? k[(v >> 6) & 63] : '=';
     out += i + 2 < bytes.size() ? k[v & 63] : '=';
-  }
-  return out;
-}
-
-std::string percent_decode(const std::string& uri) {
-  std::string out;
-  for (size_t i = 0; i < uri.size(); ++i) {
-    auto hex = [](char c) { return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1; };
-    if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) >= 0 && hex(uri[i + 2]) >= 0) {
-      out += char(hex(uri[i + 1]) * 16 + hex(uri[i + 2]));
-      i += 2;
-    } else {
-      out += uri[i];
-    }
   }
   return out;
 }
@@ -112,8 +99,11 @@ std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const Buff
     if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string()) continue;
     std::string uri = b["uri"].get<std::string>();
     if (uri.compare(0, 5, "data:") == 0) continue;
+    // The same rule as for files beside a document (no scheme, no absolute path, no "..", no NUL),
+    // before the application's loader ever sees the name.
+    const std::string name = gltf::detail::relative_uri_path(uri, "external buffer");
     std::vector<uint8_t> bytes;
-    require(loader && loader(percent_decode(uri), &bytes), "external buffer '" + uri + "' is not available");
+    require(loader && loader(name, &bytes), "external buffer '" + uri + "' is not available");
     b["uri"] = "data:application/octet-stream;base64," + base64(bytes);
     changed = true;
   }

@@ -1,14 +1,23 @@
 // strata encode / decode / info / compare on compressed files, run as a user runs them (skips
 // when the CLI is not built): summary line, --json, --max-layer, one clear error line on bad input.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <sys/inotify.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "gltf/accessor.h"
+#include "gltf/document.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -31,9 +40,11 @@ class ContainerCli : public ::testing::Test {
     fs::create_directories(dir_);
   }
   std::string path(const std::string& n) const { return dir_ + "/" + n; }
-  Result run(const std::string& args) const {
+  // strata ARGS (after `prefix`, e.g. "timeout 20 "), its output captured.
+  Result run(const std::string& args, const std::string& prefix = "") const { return run_shell(prefix + kStrata + " " + args); }
+  Result run_shell(const std::string& command) const {
     Result r;
-    int status = std::system((kStrata + " " + args + " >" + path("out.txt") + " 2>" + path("err.txt")).c_str());
+    int status = std::system((command + " >" + path("out.txt") + " 2>" + path("err.txt")).c_str());
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     auto slurp = [](const std::string& p) {
       std::ifstream in(p);
@@ -45,6 +56,17 @@ class ContainerCli : public ::testing::Test {
     r.err = slurp(path("err.txt"));
     return r;
   }
+  std::string slurp(const std::string& p) const {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  // Leftover temporaries (".NAME.strata-tmp-XXXXXX", or the old "NAME.strata-tmp") in the folder.
+  size_t temporaries() const {
+    size_t n = 0;
+    for (const auto& entry : fs::directory_iterator(dir_))
+      n += entry.path().filename().string().find("strata-tmp") != std::string::npos;
+    return n;
+  }
   std::string dir_;
 };
 
@@ -53,7 +75,7 @@ TEST_F(ContainerCli, EncodeDecodeInfoCompare) {
   ASSERT_EQ(e.code, 0) << e.err;
   EXPECT_NE(e.out.find("bpvf"), std::string::npos) << e.out;
   EXPECT_NE(e.out.find("KG"), std::string::npos) << e.out;
-  EXPECT_FALSE(fs::exists(path("c.glb.strata-tmp")));
+  EXPECT_EQ(temporaries(), 0u);
   Result d = run("decode " + path("c.glb") + " -o " + path("d.glb"));
   ASSERT_EQ(d.code, 0) << d.err;
   Result i = run("info " + path("c.glb"));
@@ -136,10 +158,6 @@ TEST_F(ContainerCli, DecodeDoesNotEmbedFilesOutsideTheInputFolder) {
   ASSERT_EQ(run("encode " + kSample + " -o " + path("in/c.gltf") + " -q 11").code, 0);
   std::ofstream(path("secret.png"), std::ios::binary) << "SECRET-OUTSIDE";
   std::ofstream(path("in/tex.png"), std::ios::binary) << "TEXTURE-BESIDE";
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  };
   const nlohmann::json original = nlohmann::json::parse(slurp(path("in/c.gltf")));
   for (const std::string& uri : {std::string("../secret.png"), path("secret.png"), std::string("tex.png")}) {
     nlohmann::json j = original;
@@ -157,6 +175,200 @@ TEST_F(ContainerCli, DecodeDoesNotEmbedFilesOutsideTheInputFolder) {
     EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(path("o.glb"))) << uri;
   }
+}
+
+// issue 18: the input given as the output in any spelling ("./", absolute, a symlink, a hard
+// link) is refused by identity before anything is encoded, naming both paths; the input keeps
+// its bytes. Same for decode.
+TEST_F(ContainerCli, OutputThatIsTheInputIsRefused) {
+  fs::copy_file(kSample, path("in.glb"));
+  ASSERT_EQ(run("encode " + path("in.glb") + " -o " + path("c.glb")).code, 0);
+  fs::create_symlink("in.glb", path("link.glb"));
+  fs::create_hard_link(path("in.glb"), path("hard.glb"));
+  fs::create_symlink("c.glb", path("clink.glb"));
+  const std::string in = slurp(path("in.glb")), c = slurp(path("c.glb"));
+  const std::string cwd_relative = fs::relative(path("in.glb")).string();
+  for (const std::string& args :
+       {"encode " + path("in.glb") + " -o " + dir_ + "/./in.glb", "encode " + cwd_relative + " -o ./" + cwd_relative,
+        "encode " + path("in.glb") + " -o " + path("link.glb"), "encode " + path("in.glb") + " -o " + path("hard.glb"),
+        "decode " + path("c.glb") + " -o " + dir_ + "/./c.glb", "decode " + path("c.glb") + " -o " + path("clink.glb")}) {
+    Result r = run(args);
+    EXPECT_EQ(r.code, 1) << args;
+    EXPECT_NE(r.err.find("same file"), std::string::npos) << args << ": " << r.err;
+  }
+  EXPECT_TRUE(slurp(path("in.glb")) == in) << "the input changed";
+  EXPECT_TRUE(slurp(path("c.glb")) == c) << "the input changed";
+  EXPECT_TRUE(fs::is_symlink(path("link.glb")));
+  EXPECT_EQ(temporaries(), 0u);
+}
+
+// issue 15: a .gltf whose buffer is out.bin, encoded to out.gltf beside it: the sidecar out.bin
+// would replace the input's buffer. Refused (exit 1, naming out.bin); the input keeps its md5.
+TEST_F(ContainerCli, GltfWhoseBufferIsTheSidecarKeepsItsBytes) {
+  ASSERT_EQ(run("encode " + kSample + " -o " + path("c.glb")).code, 0);
+  ASSERT_EQ(run("decode " + path("c.glb") + " -o " + path("g.gltf")).code, 0);
+  fs::rename(path("g.bin"), path("out.bin"));
+  nlohmann::json j = nlohmann::json::parse(slurp(path("g.gltf")));
+  j["buffers"][0]["uri"] = "out.bin";
+  std::ofstream(path("g.gltf")) << j.dump();
+  const std::string bin = slurp(path("out.bin"));
+  Result r = run("encode " + path("g.gltf") + " -o " + path("out.gltf"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(path("out.bin")), std::string::npos) << r.err;
+  EXPECT_TRUE(slurp(path("out.bin")) == bin) << "the input's out.bin changed";
+  EXPECT_FALSE(fs::exists(path("out.gltf")));
+  EXPECT_EQ(temporaries(), 0u);
+  // Elsewhere the sidecar name is free: the encode works, and reports every file it wrote.
+  fs::create_directories(path("o"));
+  r = run("encode " + path("g.gltf") + " -o " + path("o/out.gltf") + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["output_bytes"].get<uint64_t>(),
+            fs::file_size(path("o/out.gltf")) + fs::file_size(path("o/out.bin")));
+}
+
+// issue 15 "Errors and manners": a directory as input says so (not std::bad_alloc), a text file
+// named .glb is "not a GLB file", a missing output folder names the output (not the temporary),
+// a FIFO as input or as a buffer is an error instead of a hang (`timeout` exits 124 on a hang).
+TEST_F(ContainerCli, InputsThatAreNotGlbFilesAndMissingFolders) {
+  fs::create_directories(path("folder.glb"));
+  for (const std::string command : {"encode", "info", "decode", "bench", "export"}) {
+    const std::string output = command == "info" || command == "bench" ? "" : " -o " + path("o.glb");
+    Result r = run(command + " " + path("folder.glb") + output);
+    EXPECT_EQ(r.code, 1) << command;
+    EXPECT_NE(r.err.find("is a directory"), std::string::npos) << command << ": " << r.err;
+  }
+  std::ofstream(path("text.glb")) << "this is a text file\n";
+  Result t = run("info " + path("text.glb"));
+  EXPECT_EQ(t.code, 1);
+  EXPECT_NE(t.err.find("not a GLB file (no glTF magic)"), std::string::npos) << t.err;
+  Result m = run("encode " + kSample + " -o " + path("no/such/folder/o.glb"));
+  EXPECT_EQ(m.code, 1);
+  EXPECT_NE(m.err.find(path("no/such/folder/o.glb")), std::string::npos) << m.err;
+  EXPECT_EQ(m.err.find("strata-tmp"), std::string::npos) << m.err;
+
+  ASSERT_EQ(::mkfifo(path("pipe.glb").c_str(), 0600), 0);
+  Result f = run("info " + path("pipe.glb"), "timeout 20 ");
+  EXPECT_EQ(f.code, 1) << "124 = hung";
+  EXPECT_NE(f.err.find("not a regular file"), std::string::npos) << f.err;
+  ASSERT_EQ(run("encode " + kSample + " -o " + path("c.gltf")).code, 0);
+  nlohmann::json j = nlohmann::json::parse(slurp(path("c.gltf")));
+  ASSERT_EQ(::mkfifo(path("pipe.bin").c_str(), 0600), 0);
+  j["buffers"][0]["uri"] = "pipe.bin";
+  std::ofstream(path("fifo.gltf")) << j.dump();
+  Result b = run("decode " + path("fifo.gltf") + " -o " + path("o.glb"), "timeout 20 ");
+  EXPECT_EQ(b.code, 1) << "124 = hung";
+  EXPECT_NE(b.err.find("not a regular file"), std::string::npos) << b.err;
+}
+
+// `strata ARGS...` started in the background, its stdout into `out_file`, stderr discarded.
+pid_t spawn_strata(const std::vector<std::string>& args, const std::string& out_file) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int out = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), null = ::open("/dev/null", O_WRONLY);
+    ::dup2(out, 1);
+    ::dup2(null, 2);
+    std::vector<char*> argv = {const_cast<char*>(kStrata.c_str())};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(kStrata.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Watches `folder` for the first file created whose name holds `name_part` (an output's
+// temporary) while `pid` runs. True when it appeared; false when the process ended first (its
+// wait status in *status) or after a minute.
+bool wait_for_file_created(const std::string& folder, const std::string& name_part, pid_t pid, int* status) {
+  const int watch = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+  if (watch < 0 || ::inotify_add_watch(watch, folder.c_str(), IN_CREATE) < 0) return false;
+  bool created = false;
+  for (int waited = 0; !created && waited < 60000; waited += 10) {
+    pollfd event{watch, POLLIN, 0};
+    alignas(inotify_event) char buffer[4096];
+    const ssize_t n = ::poll(&event, 1, 10) > 0 ? ::read(watch, buffer, sizeof buffer) : 0;
+    for (ssize_t at = 0; at < n;) {
+      const auto* e = reinterpret_cast<const inotify_event*>(buffer + at);
+      created = created || (e->len > 0 && std::string(e->name).find(name_part) != std::string::npos);
+      at += ssize_t(sizeof(inotify_event) + e->len);
+    }
+    if (!created && ::waitpid(pid, status, WNOHANG) == pid) break;
+  }
+  ::close(watch);
+  return created;
+}
+
+// The sample with a 24 MB embedded image: encoding it is quick, writing it is not, so a signal
+// sent when the output's temporary appears lands while it is being written.
+class SlowWrite : public ContainerCli {
+ protected:
+  void SetUp() override {
+    ContainerCli::SetUp();
+    if (IsSkipped()) return;
+    strata::gltf::Document doc = strata::gltf::read_document(kSample);
+    const std::vector<uint8_t> picture(24 << 20, 0x5a);
+    const int view = strata::gltf::add_buffer_view(doc, picture.data(), picture.size(), 0);
+    doc.json["images"] = nlohmann::json::array({{{"bufferView", view}, {"mimeType", "image/png"}}});
+    strata::gltf::write_document(doc, path("big.glb"));
+  }
+};
+
+// issue 18: SIGTERM while the output is written removes the temporary (the handler main.cpp
+// installs) and strata still dies of the signal. (kill -9 cannot be handled: see the README.)
+TEST_F(SlowWrite, SigtermWhileWritingLeavesNoTemporary) {
+  fs::create_directories(path("out"));
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    const pid_t pid = spawn_strata({"encode", path("big.glb"), "-o", path("out/c.glb")}, path("stdout.txt"));
+    int status = 0;
+    if (wait_for_file_created(path("out"), "c.glb", pid, &status)) {
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, &status, 0);
+    }
+    if (WIFSIGNALED(status)) {
+      EXPECT_EQ(WTERMSIG(status), SIGTERM);
+      EXPECT_FALSE(fs::exists(path("out/c.glb")));
+      for (const auto& entry : fs::directory_iterator(path("out")))
+        EXPECT_EQ(entry.path().filename().string().find("strata-tmp"), std::string::npos) << entry.path();
+      return;
+    }
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "strata encode failed";
+    fs::remove(path("out/c.glb"));  // it finished writing before the signal arrived: again
+  }
+  GTEST_SKIP() << "strata finished writing before SIGTERM arrived, 5 times";
+}
+
+// issue 18: two processes writing one output. The first is stopped (SIGSTOP) the moment its
+// temporary exists; the second runs to the end; then the first goes on. Each must have written a
+// complete file of its own and report its own bytes, neither fails for the other, and the output
+// is the one renamed last (the first's), never a mix.
+TEST_F(SlowWrite, TwoProcessesWritingOneOutput) {
+  ASSERT_EQ(run("encode " + path("big.glb") + " -o " + path("coarse.glb") + " -q 8").code, 0);
+  ASSERT_EQ(run("encode " + path("big.glb") + " -o " + path("fine.glb") + " -q 14").code, 0);
+  const std::string coarse = slurp(path("coarse.glb")), fine = slurp(path("fine.glb"));
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    fs::remove(path("out.glb"));
+    const pid_t first =
+        spawn_strata({"encode", "--json", path("big.glb"), "-o", path("out.glb"), "-q", "8"}, path("first.json"));
+    int status = 0;
+    ASSERT_TRUE(wait_for_file_created(dir_, "out.glb", first, &status)) << "no temporary appeared";
+    ::kill(first, SIGSTOP);
+    if (fs::exists(path("out.glb"))) {  // it got to its rename before the stop: again
+      ::kill(first, SIGCONT);
+      ::waitpid(first, &status, 0);
+      continue;
+    }
+    const Result second = run("encode --json " + path("big.glb") + " -o " + path("out.glb") + " -q 14");
+    ::kill(first, SIGCONT);
+    ::waitpid(first, &status, 0);
+    EXPECT_EQ(second.code, 0) << second.err;
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the first encode failed";
+    EXPECT_EQ(nlohmann::json::parse(slurp(path("first.json")))["output_bytes"].get<uint64_t>(), coarse.size());
+    EXPECT_EQ(nlohmann::json::parse(second.out)["output_bytes"].get<uint64_t>(), fine.size());
+    EXPECT_TRUE(slurp(path("out.glb")) == coarse) << "the output is not the first's file";
+    EXPECT_EQ(temporaries(), 0u);
+    return;
+  }
+  GTEST_SKIP() << "the first encode finished writing before it could be stopped, 5 times";
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "common/error.h"
@@ -240,6 +241,30 @@ TEST(Sequence, FrameFileNamesSortAndWriterRefusesStaleFrames) {
   dir.file("other.off", "OFF\n");
   expect_error([&] { io::write_obj_sequence(s, dir.str()); }, {"other.off", "empty directory"});
   expect_error([&] { io::write_obj_sequence(s, dir.file("plain", "x")); }, {"not a directory"});
+}
+
+// A symlink planted at a frame's name is replaced, never written through (the victim keeps its
+// bytes), and a frame file that is one of the sources (a glTF named frame_0000.obj exported into
+// its own folder) is refused, not overwritten. No temporary is left either way.
+TEST(Sequence, WriterNeitherFollowsLinksNorReplacesSources) {
+  TempDir dir;
+  const MeshSequence s = synth::cloth_sheet(2, 3);
+  const std::string victim = dir.file("victim.txt", "VICTIM");
+  fs::create_directories(dir.str() + "/out");
+  fs::create_symlink(victim, dir.str() + "/out/frame_0000.obj");
+  io::write_obj_sequence(s, dir.str() + "/out");
+  std::ifstream in(victim);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()), "VICTIM");
+  EXPECT_FALSE(fs::is_symlink(dir.str() + "/out/frame_0000.obj"));
+  expect_bit_identical(io::read_sequence({dir.str() + "/out"}), s);
+
+  const std::string input = dir.str() + "/out/frame_0001.obj";
+  const uintmax_t size = fs::file_size(input);
+  expect_error([&] { io::write_obj_sequence(s, dir.str() + "/out", {}, {source_file(input)}); },
+               {"frame_0001.obj", "same file"});
+  EXPECT_EQ(fs::file_size(input), size);
+  for (const auto& entry : fs::directory_iterator(dir.str() + "/out"))
+    EXPECT_EQ(entry.path().filename().string().find("strata-tmp"), std::string::npos) << entry.path();
 }
 
 }  // namespace

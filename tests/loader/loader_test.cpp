@@ -211,6 +211,46 @@ TEST_F(Loader, ExternalBuffersThroughTheCallback) {
   EXPECT_EQ(f.primitive(0).vertex_count, reference_.vertex_count);
 }
 
+// issue 18: the callback gets only names that stay beside the document (the rule the file reader
+// applies: no scheme, no absolute path, no "..", no NUL, not empty), percent-decoded; anything
+// else fails the open before the callback is called.
+TEST(LoaderUris, CallbackNeverSeesANameOutsideTheFolder) {
+  struct Seen {
+    std::vector<std::string> uris;
+    std::vector<uint8_t> bytes = std::vector<uint8_t>(12, 0);
+  } seen;
+  strata_buffer_callback callback = [](void* user, const char* uri, const uint8_t** data, size_t* size) {
+    Seen* s = static_cast<Seen*>(user);
+    s->uris.push_back(uri);
+    *data = s->bytes.data();
+    *size = s->bytes.size();
+    return 0;
+  };
+  auto open_with_buffer = [&](const std::string& uri, std::string* message) {
+    const std::string text =
+        nlohmann::json{{"asset", {{"version", "2.0"}}}, {"buffers", {{{"byteLength", 12}, {"uri", uri}}}}}.dump();
+    char error[512] = "";
+    strata_file* f = strata_open(reinterpret_cast<const uint8_t*>(text.data()), text.size(), callback, &seen, error,
+                                 sizeof error);
+    strata_close(f);
+    *message = error;
+  };
+  for (const std::string uri : {"../outside/c.bin", "%2e%2e/%00x", "%2E%2E/c.bin", "sub/../../c.bin", "sub%2F..%2F..%2Fc.bin",
+                                "/etc/passwd", "%2Fetc/passwd", "file:///etc/passwd", "c.bin%00.txt", "%00", ""}) {
+    std::string message;
+    open_with_buffer(uri, &message);
+    EXPECT_FALSE(message.empty()) << uri;
+    EXPECT_NE(message.find("external buffer"), std::string::npos) << uri << ": " << message;
+  }
+  EXPECT_TRUE(seen.uris.empty()) << seen.uris.size() << " names reached the callback, the first: " << seen.uris[0];
+  // A name beside the document arrives percent-decoded (then this file fails: it is not compressed).
+  std::string message;
+  open_with_buffer("sub/c%20d.bin", &message);
+  ASSERT_EQ(seen.uris.size(), 1u);
+  EXPECT_EQ(seen.uris[0], "sub/c d.bin");
+  EXPECT_NE(message.find("STRATA_morph_compression"), std::string::npos) << message;
+}
+
 TEST_F(Loader, BadInputIsAValueNotACrash) {
   File f;
   for (size_t cut : {size_t(0), size_t(11), bytes_.size() / 2, bytes_.size() - 4}) {

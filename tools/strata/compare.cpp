@@ -46,15 +46,7 @@ Loaded load(const std::string& path) {
   const gltf::Document document = gltf::read_document(path);
   l.primitives = container::read_sequences(document);  // plain or STRATA_morph_compression
   require(!l.primitives.empty(), path + ": no mesh primitive with POSITION morph targets");
-  l.bytes = fs::file_size(path);
-  if (document.json.contains("buffers") && document.json["buffers"].is_array())
-    for (const auto& buffer : document.json["buffers"]) {
-      if (!buffer.is_object() || !buffer.contains("uri") || !buffer["uri"].is_string()) continue;
-      const std::string uri = buffer["uri"].get<std::string>();
-      if (uri.rfind("data:", 0) == 0) continue;
-      const fs::path file = fs::path(document.base_dir) / uri;
-      if (fs::is_regular_file(file, ec)) l.bytes += fs::file_size(file);
-    }
+  l.bytes = total_bytes(document.sources);  // the file and its external buffers
   return l;
 }
 

@@ -19,8 +19,8 @@ struct DecodeArgs {
 };
 
 void run_decode(const DecodeArgs& a) {
-  require(a.output != a.input, "the output must not be the input");
   gltf::Document doc = gltf::read_document(a.input);
+  require_not_source(a.output, doc.sources);  // at once, not after the decode
   require(container::is_compressed(doc), a.input + ": does not use " + std::string(container::kExtensionName));
   container::DecodeOptions o;
   o.max_layer = a.max_layer;

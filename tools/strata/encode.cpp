@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -18,7 +17,6 @@
 
 namespace strata::cli {
 namespace {
-namespace fs = std::filesystem;
 
 struct EncodeArgs {
   std::string input;
@@ -32,21 +30,6 @@ struct EncodeArgs {
   bool json = false;
 };
 
-// The file plus the external buffers it references.
-uint64_t stored_bytes(const std::string& path, const gltf::Document& doc) {
-  uint64_t total = fs::file_size(path);
-  if (doc.json.contains("buffers"))
-    for (const auto& b : doc.json["buffers"]) {
-      if (!b.contains("uri") || !b["uri"].is_string()) continue;
-      std::string uri = b["uri"].get<std::string>();
-      if (uri.compare(0, 5, "data:") == 0) continue;
-      std::error_code ec;
-      fs::path file = fs::path(path).parent_path() / uri;
-      if (fs::is_regular_file(file, ec)) total += fs::file_size(file);
-    }
-  return total;
-}
-
 std::string fixed(double v, int digits) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << v;
@@ -55,8 +38,8 @@ std::string fixed(double v, int digits) {
 
 void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   auto t0 = std::chrono::steady_clock::now();
-  require(a.output != a.input, "the output must not be the input");
   gltf::Document doc = gltf::read_document(a.input);
+  require_not_source(a.output, doc.sources);  // at once, not after the encode
   container::ContainerOptions o;
   o.codec = a.codec.encode_options();
   if (cmd->count("--step") == 0) o.codec.step = 0;
@@ -68,11 +51,12 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   if (a.verbose || isatty(2)) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
   container::EncodeResult r = container::encode_document(doc, o);
   require(!r.primitives.empty(), a.input + ": no triangle primitive with POSITION morph targets to compress");
-  gltf::write_document(r.document, a.output, container::write_options());
+  const std::vector<WrittenFile> written = gltf::write_document(r.document, a.output, container::write_options());
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  uint64_t in_bytes = stored_bytes(a.input, doc);
-  uint64_t out_bytes = stored_bytes(a.output, r.document);
+  // The input and the buffers it references; every file written (the bytes this run wrote).
+  uint64_t in_bytes = total_bytes(doc.sources);
+  uint64_t out_bytes = total_bytes(written);
   uint64_t vertex_frames = 0;
   double kg = 0, max_abs = 0, bound = 0;
   for (const auto& p : r.primitives) {

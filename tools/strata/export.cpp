@@ -39,7 +39,7 @@ void run_export(const ExportArgs& a) {
         std::cerr << "\rmesh " << p.mesh << " primitive " << p.primitive << ": writing frame " << done << "/"
                   << total << (done == total ? "\n" : "") << std::flush;
       };
-    const std::vector<std::string> files = io::write_obj_sequence(p.sequence, directory, progress);
+    const std::vector<std::string> files = io::write_obj_sequence(p.sequence, directory, progress, document.sources);
     if (a.json) {
       nlohmann::json j;
       j["input"] = a.input;

@@ -1,7 +1,6 @@
 // strata import: an OBJ/OFF sequence (files or a directory) -> glTF morph-target animation.
 #include <unistd.h>
 
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -29,8 +28,9 @@ void run_import(const ImportArgs& a) {
       std::cerr << "\rreading frame " << done << "/" << total << (done == total ? "\n" : "") << std::flush;
     };
   const MeshSequence sequence = io::read_sequence(a.inputs, a.fps, progress);
-  gltf::write_document(gltf::make_sequence_document(sequence), a.output);
-  const uintmax_t bytes = std::filesystem::file_size(a.output);
+  gltf::Document document = gltf::make_sequence_document(sequence);
+  for (const std::string& frame : io::list_frame_files(a.inputs)) document.sources.push_back(source_file(frame));
+  const uint64_t bytes = total_bytes(gltf::write_document(document, a.output));
   if (a.json) {
     nlohmann::json j;
     j["output"] = a.output;

@@ -148,7 +148,9 @@ void run(const LayersArgs& args) {
     require(args.lod <= layers.layer_count, "--lod " + std::to_string(args.lod) + " exceeds the layer count " +
                                                 std::to_string(layers.layer_count));
     MeshSequence reduced = restrict_to_lod(s, layers, args.lod);
-    gltf::write_document(gltf::make_sequence_document(reduced), args.output);
+    gltf::Document out = gltf::make_sequence_document(reduced);
+    out.sources = doc.sources;  // never written over
+    gltf::write_document(out, args.output);
     std::cout << args.output << ": LOD " << args.lod << " of " << layers.layer_count << ", " << reduced.vertex_count
               << " vertices, " << reduced.triangle_count() << " triangles, " << reduced.frame_count() << " frames\n";
     return;

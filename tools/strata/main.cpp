@@ -1,8 +1,10 @@
 // strata: command-line tool for compressing animated meshes in glTF.
+#include <csignal>
 #include <iostream>
 
 #include "command.h"
 #include "common/error.h"
+#include "common/files.h"
 
 namespace strata::cli {
 
@@ -19,10 +21,28 @@ int run_guarded(const std::string& command, const std::function<void()>& body) {
   }
 }
 
+namespace {
+
+// Ctrl-C or kill during a write: remove the temporaries, then die of the signal as without us.
+void remove_temporaries_and_reraise(int signal_number) {
+  strata::remove_live_temporaries();
+  std::signal(signal_number, SIG_DFL);
+  std::raise(signal_number);
+}
+
+void install_signal_cleanup() {
+  struct sigaction action {};
+  action.sa_handler = remove_temporaries_and_reraise;
+  sigemptyset(&action.sa_mask);
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
+}
+
+}  // namespace
 }  // namespace strata::cli
 
 int main(int argc, char** argv) {
   using namespace strata::cli;
+  install_signal_cleanup();
   CLI::App app{"strata: layered predictive compression of animated meshes in glTF"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "strata 0.1.0");

@@ -30,7 +30,11 @@ struct Status {
 };
 
 // Supplies an external buffer of a .gltf (its uri as written in the JSON, percent-decoded);
-// returns false when it cannot. Not called for GLB or data: URIs.
+// returns false when it cannot. Not called for GLB or data: URIs. Only a relative name that stays
+// beside the document reaches it: a URI with a scheme ("file:", "http:"), an empty one, an
+// absolute path, a ".." segment or a NUL byte (also percent-encoded, as "%2e%2e/" or "%00") makes
+// open fail before the loader is called, as strata's own reader refuses such files. A loader that
+// maps names to files should still keep them inside the document's folder (symbolic links).
 using BufferLoader = std::function<bool(const std::string& uri, std::vector<uint8_t>* bytes)>;
 
 // One compressed primitive.

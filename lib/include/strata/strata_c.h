@@ -18,7 +18,12 @@ typedef struct strata_file strata_file;
 typedef struct strata_decoder strata_decoder;
 
 /* Supplies the bytes of an external buffer of a .gltf: set *data / *size to memory that stays
- * valid until strata_open returns; return 0 on success, non-zero when unavailable. */
+ * valid until strata_open returns; return 0 on success, non-zero when unavailable. uri is the
+ * buffer's URI percent-decoded, and always a relative name that stays beside the document: a URI
+ * with a scheme ("file:", "http:"), an empty one, an absolute path, a ".." segment or a NUL byte
+ * (also percent-encoded, as "%2e%2e/" or "%00") makes strata_open fail before the callback is
+ * called. A callback that maps names to files should still keep them inside the document's
+ * folder (symbolic links). */
 typedef int (*strata_buffer_callback)(void* user, const char* uri, const uint8_t** data, size_t* size);
 
 typedef struct strata_primitive_info {
