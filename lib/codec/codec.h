@@ -84,8 +84,26 @@ std::vector<float> decode_sequence(const Stream& stream, const Layers& layers, u
 uint64_t decoder_table_bytes(const StreamHeader& header);
 uint64_t decoder_slot_bytes(const StreamHeader& header);
 
-// The Error for a decode that would exceed its memory cap.
+// The Error for a read, decode or encode that would exceed its memory cap.
 [[noreturn]] void refuse_memory(uint64_t needed, uint64_t cap, const char* what);
+
+// A memory cap being spent across everything one file makes strata allocate: take() the bytes of
+// each allocation before making it; the first that does not fit is refused (refuse_memory, with
+// the total it would have reached), so the cap holds for the sum, not only for each part.
+class MemoryBudget {
+ public:
+  explicit MemoryBudget(uint64_t cap) : cap_(cap) {}
+  void take(uint64_t bytes, const char* what) {
+    if (bytes > cap_ - taken_) refuse_memory(bytes > UINT64_MAX - taken_ ? UINT64_MAX : taken_ + bytes, cap_, what);
+    taken_ += bytes;
+  }
+  uint64_t cap() const { return cap_; }
+  uint64_t left() const { return cap_ - taken_; }
+
+ private:
+  uint64_t cap_ = 0;
+  uint64_t taken_ = 0;
+};
 
 // Checks that a decomposition matches what a stream header says. Throws Error otherwise.
 void check_layers_match(const StreamHeader& header, const Layers& layers);

@@ -275,7 +275,7 @@ uint64_t decoder_slot_bytes(const StreamHeader& h) {
 
 void refuse_memory(uint64_t needed, uint64_t cap, const char* what) {
   auto mib = [](uint64_t b) { return std::to_string((b + (uint64_t(1) << 20) - 1) >> 20); };
-  throw Error(std::string("decoding needs more than the memory cap (") + what + ": " + mib(needed) + " MiB, cap " + mib(cap) +
+  throw Error(std::string("the file needs more than the memory cap (") + what + ": " + mib(needed) + " MiB, cap " + mib(cap) +
               " MiB; a larger cap: --max-memory / max_memory)");
 }
 

@@ -41,7 +41,17 @@ struct ContainerOptions {
   bool compact_weights = true;
   // Called with a short progress message (which primitive, which search step); may be empty.
   std::function<void(const std::string&)> progress;
+  // Cap on the memory the encode takes (bytes): the input document and its copy, and the frames
+  // of every animated primitive with the encoder's working copies of them (kEncodeFrameCopies
+  // times their 12 bytes per vertex-frame). Checked from the declared counts before any frame is
+  // materialised; a file that needs more is refused with an Error naming both numbers.
+  uint64_t max_memory = kDefaultMaxMemory;
 };
+
+// How many times the frames of the primitives are held while encoding (all sequences, plus the
+// primitive being coded: its copy with Draco's connectivity, its decoded frames, what a viewer
+// shows of them, and the encoder's own tables), for the memory check of encode_document.
+constexpr uint64_t kEncodeFrameCopies = 5;
 
 // What encode_document did to one compressed (animated) primitive.
 struct PrimitiveReport {
@@ -89,11 +99,15 @@ struct DecodeOptions {
 // Standard glTF with float morph targets from a compressed document (one that
 // gltf::parse_document/read_document returned: Draco is already decoded there). A document
 // without the extension is returned unchanged. Throws Error on inconsistent extension data.
-gltf::Document decode_document(const gltf::Document& document, const DecodeOptions& options = {});
+// Takes the document by value: callers that no longer need theirs move it in (no copy).
+// The cap covers the whole file: every primitive's need is checked before any is decoded.
+gltf::Document decode_document(gltf::Document document, const DecodeOptions& options = {});
 
 // The animated primitives of a plain or a compressed document alike (extract_sequences on the
 // decoded document), so compare and info work on compressed files.
-std::vector<gltf::SequencePrimitive> read_sequences(const gltf::Document& document);
+// max_memory caps the document given, its decoded copy and the frames together.
+std::vector<gltf::SequencePrimitive> read_sequences(const gltf::Document& document,
+                                                    uint64_t max_memory = kDefaultMaxMemory);
 
 // True when the document uses STRATA_morph_compression.
 bool is_compressed(const gltf::Document& document);
@@ -109,6 +123,9 @@ struct CompressedInfo {
   uint64_t header_bytes = 0;
   std::vector<uint64_t> layer_bytes;
 };
+// Every compressed primitive, each extension checked (parse_extension). Throws Error when the
+// streams (header and layer bufferViews) of two primitives share bytes: each stream belongs to one
+// primitive, so the work of decoding a file is bounded by its bytes (spec, "Conformance").
 std::vector<CompressedInfo> list_compressed(const gltf::Document& document);
 
 // Area-weighted vertex normals of one frame (V*3 floats out). Vertices at the same position

@@ -56,8 +56,34 @@ uint64_t buffer_bytes(const gltf::Document& doc) {
   return b;
 }
 
-// `budget`: the bytes of the memory cap not yet taken (by the input and earlier primitives).
-void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptions& options, uint64_t& budget) {
+// The memory one primitive's decode takes, from its header's counts before anything is
+// allocated: `kept` stays in the document (the POSITION and NORMAL targets written into it);
+// `working` is needed meanwhile (all decoded frames, again when cut down to fewer layers, and the
+// targets once more for the growth of the buffer they are appended to).
+struct PrimitiveMemory {
+  uint64_t kept = 0, working = 0;
+};
+
+uint32_t layers_to_decode(const StreamHeader& h, const DecodeOptions& options) {
+  return options.max_layer == 0 ? h.layer_count : std::min(options.max_layer, h.layer_count);
+}
+
+PrimitiveMemory primitive_memory(const StreamHeader& h, const json& prim, const DecodeOptions& options) {
+  const uint32_t max_layer = layers_to_decode(h, options);
+  uint64_t kept_vertices = 0;
+  for (uint32_t l = 0; l < max_layer; ++l) kept_vertices += h.layer_vertex_counts[l];
+  const uint64_t frame_bytes = uint64_t(h.frame_count) * h.vertex_count * 3 * sizeof(float);
+  const uint64_t kept_bytes = uint64_t(h.frame_count) * kept_vertices * 3 * sizeof(float);
+  const json* attributes = gltf::detail::member(prim, "attributes");
+  const bool normals = options.normals && attributes && gltf::detail::member(*attributes, "NORMAL");
+  PrimitiveMemory memory;
+  memory.kept = kept_bytes * (normals ? 2 : 1);
+  memory.working = frame_bytes + (max_layer < h.layer_count ? kept_bytes : 0) + memory.kept;
+  return memory;
+}
+
+// `decoder_memory`: the cap left for the stream decoder's own working memory.
+void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptions& options, uint64_t decoder_memory) {
   json& prim = doc.json["meshes"][m]["primitives"][p];
   std::string where = doc.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
   std::string ew = where + ".extensions." + kExtensionName;
@@ -65,12 +91,11 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
   const StreamHeader& h = ext.header;
   const uint32_t V = h.vertex_count;
   const size_t F = h.frame_count;
-  const size_t accessors = doc.json.contains("accessors") ? doc.json["accessors"].size() : 0;
+  const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
 
-  require(prim.contains("attributes") && prim["attributes"].contains("POSITION"), where + ": has no POSITION");
-  const json& pos_index = prim["attributes"]["POSITION"];
-  require(pos_index.is_number_integer() && pos_index.get<size_t>() < accessors, where + ".attributes.POSITION: bad index");
-  int position = pos_index.get<int>();
+  const json* attributes = gltf::detail::member(prim, "attributes");
+  require(attributes && attributes->is_object(), where + ": has no attributes");
+  int position = int(gltf::detail::get_index(*attributes, "POSITION", accessors, where + ".attributes"));
   gltf::AccessorInfo pinfo = gltf::accessor_info(doc, position);
   require(pinfo.count == V && pinfo.components == 3, where + ": POSITION has " + std::to_string(pinfo.count) +
                                                          " elements, the stream " + std::to_string(V) + " vertices");
@@ -80,7 +105,8 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
   require(!prim.contains("mode") || (prim["mode"].is_number_integer() && prim["mode"].get<int64_t>() == 4),
           where + ": must be a triangle list (mode 4)");
   require(prim.contains("indices"), where + ": has no indices (Draco decoding should have given them)");
-  std::vector<uint32_t> indices = gltf::read_indices(doc, prim["indices"].get<int>());
+  const int index_accessor = int(gltf::detail::get_index(prim, "indices", accessors, where));
+  std::vector<uint32_t> indices = gltf::read_indices(doc, index_accessor);
   require(indices.size() % 3 == 0, where + ": index count is not a multiple of 3");
   for (uint32_t i : indices) require(i < V, where + ": index " + std::to_string(i) + " out of range");
 
@@ -92,27 +118,12 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
   } catch (const Error& e) {
     throw Error(ew + ": " + e.what());
   }
-  uint32_t max_layer = options.max_layer == 0 ? h.layer_count : std::min(options.max_layer, h.layer_count);
-
-  // Memory, from the header's counts before anything is allocated: the decoded frames (twice when
-  // cut down to fewer layers), and the POSITION (and NORMAL) targets written into the document,
-  // counted twice for the growth of the buffer they are appended to.
-  {
-    uint64_t kept_vertices = 0;
-    for (uint32_t l = 0; l < max_layer; ++l) kept_vertices += h.layer_vertex_counts[l];
-    const uint64_t frame_bytes = uint64_t(F) * V * 3 * sizeof(float);
-    const uint64_t kept_bytes = uint64_t(F) * kept_vertices * 3 * sizeof(float);
-    const bool normals = options.normals && prim["attributes"].contains("NORMAL");
-    const uint64_t output = kept_bytes * (normals ? 2 : 1);
-    const uint64_t need = frame_bytes + (max_layer < h.layer_count ? kept_bytes : 0) + 2 * output;
-    if (need > budget) refuse_memory(need, budget, "decoded frames and their morph targets");
-    budget -= output;  // what stays in the document after this primitive
-  }
+  const uint32_t max_layer = layers_to_decode(h, options);
 
   // All frames, streamed one at a time into the frame-major array the targets are cut from.
   std::vector<float> frames(F * size_t(V) * 3);
   {
-    SequenceDecoder decoder(h, ext.chunks, layers, max_layer, budget);
+    SequenceDecoder decoder(h, ext.chunks, layers, max_layer, decoder_memory);
     std::vector<float> frame(size_t(V) * 3);
     uint32_t index = 0;
     size_t decoded = 0;
@@ -149,7 +160,7 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
           compact[(f * KV + i) * 3 + k] = frames[(f * V + kept[i]) * 3 + k];
     frames.swap(compact);
     require(!tri.empty(), ew + ": layer " + std::to_string(max_layer) + " has no triangles");
-    int acc = prim["indices"].get<int>();
+    const int acc = index_accessor;
     json& ia = doc.json["accessors"][size_t(acc)];
     ia.erase("min");
     ia.erase("max");
@@ -160,10 +171,12 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
     ia["componentType"] = type;
     detail::set_raw_data(doc, acc, bytes, tri.size(), 34963);
     for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
-      if (it.key() != "POSITION") subset_accessor(doc, it->get<int>(), kept);
+      if (it.key() != "POSITION")
+        subset_accessor(doc, int(gltf::detail::index_value(*it, accessors, where + ".attributes." + it.key())), kept);
     for (json& t : prim["targets"])
       for (auto it = t.begin(); it != t.end(); ++it)
-        if (it.key() != "POSITION" && it.key() != "NORMAL" && it.key() != "TANGENT") subset_accessor(doc, it->get<int>(), kept);
+        if (it.key() != "POSITION" && it.key() != "NORMAL" && it.key() != "TANGENT")
+          subset_accessor(doc, int(gltf::detail::index_value(*it, accessors, where + ".targets." + it.key())), kept);
   }
   const size_t per_frame = size_t(KV) * 3;
 
@@ -171,13 +184,12 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
   std::vector<float> delta(per_frame);
   for (size_t k = 1; k < F; ++k) {
     json& t = prim["targets"][k - 1];
-    require(t.is_object() && t.contains("POSITION"), where + ".targets[" + std::to_string(k - 1) + "]: no POSITION");
-    const json& ti = t["POSITION"];
-    require(ti.is_number_integer() && ti.get<size_t>() < accessors, where + ".targets: bad POSITION index");
-    require(gltf::accessor_info(doc, ti.get<int>()).count == V, where + ".targets[" + std::to_string(k - 1) +
-                                                                     "].POSITION: count differs from the vertex count");
+    const std::string tw = where + ".targets[" + std::to_string(k - 1) + "]";
+    require(t.is_object(), tw + ": must be an object");
+    const int ti = int(gltf::detail::get_index(t, "POSITION", accessors, tw));
+    require(gltf::accessor_info(doc, ti).count == V, tw + ".POSITION: count differs from the vertex count");
     for (size_t i = 0; i < per_frame; ++i) delta[i] = detail::target_delta(frames[i], frames[k * per_frame + i]);
-    detail::set_float_data(doc, ti.get<int>(), delta.data(), KV, 3, true, 34962);
+    detail::set_float_data(doc, ti, delta.data(), KV, 3, true, 34962);
     t.erase("NORMAL");
     t.erase("TANGENT");
   }
@@ -200,42 +212,48 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
 
 }  // namespace
 
-gltf::Document decode_document(const gltf::Document& document, const DecodeOptions& options) {
-  const uint64_t input = buffer_bytes(document);
-  if (input > options.max_memory) refuse_memory(input, options.max_memory, "the input document");
-  uint64_t budget = options.max_memory - input;
-  gltf::Document doc = document;
+gltf::Document decode_document(gltf::Document doc, const DecodeOptions& options) {
+  MemoryBudget budget(options.max_memory);
+  budget.take(buffer_bytes(doc), "the input document");
   if (!is_compressed(doc)) return doc;
-  if (doc.json.contains("meshes") && doc.json["meshes"].is_array())
-    for (size_t m = 0; m < doc.json["meshes"].size(); ++m) {
-      json& mesh = doc.json["meshes"][m];
-      if (!mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
-      for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
-        const json& prim = mesh["primitives"][p];
-        if (prim.contains("extensions") && prim["extensions"].is_object() && prim["extensions"].contains(kExtensionName))
-          decode_primitive(doc, m, p, options, budget);
-      }
-    }
+  // The cap is the file's: every primitive's need, from its header, is taken before any is
+  // decoded (list_compressed also refuses streams that share bytes, so no stream is decoded twice).
+  const std::vector<CompressedInfo> compressed = list_compressed(doc);
+  uint64_t working = 0;
+  for (const CompressedInfo& c : compressed) {
+    const json& prim = doc.json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.primitive)];
+    const PrimitiveMemory memory = primitive_memory(c.header, prim, options);
+    budget.take(memory.kept, "decoded frames and their morph targets");
+    working = std::max(working, memory.working);
+  }
+  budget.take(working, "decoded frames and their morph targets");
+  for (const CompressedInfo& c : compressed) decode_primitive(doc, size_t(c.mesh), size_t(c.primitive), options, budget.left());
   // Draco-decoded attributes (of every primitive, static ones too) are quantized values now:
   // their declared bounds must follow.
+  const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
   if (doc.json.contains("meshes") && doc.json["meshes"].is_array())
     for (const json& mesh : doc.json["meshes"]) {
       if (!mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
       for (const json& prim : mesh["primitives"])
         if (prim.contains("attributes") && prim["attributes"].is_object())
           for (const json& a : prim["attributes"])
-            if (a.is_number_integer() && a.get<int64_t>() >= 0 && a.get<size_t>() < doc.json["accessors"].size())
-              refresh_min_max(doc, a.get<int>());
+            if (auto index = gltf::detail::find_index(&a, accessors)) refresh_min_max(doc, int(*index));
     }
   gltf::detail::remove_extension_declaration(doc.json, kExtensionName);
   return doc;
 }
 
-std::vector<gltf::SequencePrimitive> read_sequences(const gltf::Document& document) {
-  if (!is_compressed(document)) return gltf::extract_sequences(document);
+std::vector<gltf::SequencePrimitive> read_sequences(const gltf::Document& document, uint64_t max_memory) {
+  // One cap for the whole read: the caller's document, the decoded copy, the frames extracted.
+  MemoryBudget budget(max_memory);
+  budget.take(buffer_bytes(document), "the input document");
+  if (!is_compressed(document)) return gltf::extract_sequences(document, budget.left());
   DecodeOptions o;
   o.normals = false;
-  return gltf::extract_sequences(decode_document(document, o));
+  o.max_memory = budget.left();
+  const gltf::Document decoded = decode_document(document, o);
+  budget.take(buffer_bytes(decoded), "the decoded document");
+  return gltf::extract_sequences(decoded, budget.left());
 }
 
 }  // namespace strata::container

@@ -13,11 +13,17 @@
 #include "container/container.h"
 #include "container/internal.h"
 #include "gltf/accessor.h"
+#include "gltf/json_util.h"
 #include "metrics/metrics.h"
 
 namespace strata::container {
 
 using detail::json;
+using gltf::detail::array_size;
+using gltf::detail::find_index;
+using gltf::detail::get_index;
+using gltf::detail::index_value;
+using gltf::detail::member;
 
 namespace {
 
@@ -106,12 +112,13 @@ Encoded search_step(const MeshSequence& s, const Layers& layers, const Container
   return best;
 }
 
-// Takes over accessor `index` for one user: the accessor itself when nothing else references it,
-// else a copy (so a shared accessor keeps its data for its other users).
-int own(gltf::Document& doc, std::vector<int>& refs, int index) {
-  if (refs[size_t(index)] <= 1) return index;
-  --refs[size_t(index)];
-  json copy = doc.json["accessors"][size_t(index)];
+// Takes over the accessor `slot` refers to for one user: the accessor itself when nothing else
+// references it, else a copy (so a shared accessor keeps its data for its other users).
+int own(gltf::Document& doc, std::vector<int>& refs, const json& slot, const std::string& where) {
+  const size_t index = index_value(slot, refs.size(), where);  // refs has one entry per accessor
+  if (refs[index] <= 1) return int(index);
+  --refs[index];
+  json copy = doc.json["accessors"][index];
   doc.json["accessors"].push_back(copy);
   refs.push_back(1);
   return int(doc.json["accessors"].size() - 1);
@@ -134,9 +141,12 @@ int quantization_bits(const std::string& name) {
 std::vector<detail::DracoAttribute> static_attributes(const gltf::Document& input, const json& prim, bool with_position,
                                                       const std::string& where) {
   std::vector<detail::DracoAttribute> out;
-  for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+  const size_t accessors = array_size(input.json, "accessors", input.name);
+  const json* attributes = member(prim, "attributes");
+  require(attributes && attributes->is_object(), where + ".attributes: missing");
+  for (auto it = attributes->begin(); it != attributes->end(); ++it) {
     if (it.key() == "POSITION" && !with_position) continue;
-    int index = it->get<int>();
+    int index = int(index_value(*it, accessors, where + ".attributes." + it.key()));
     gltf::AccessorInfo info = gltf::accessor_info(input, index);
     require(info.components >= 1 && info.components <= 4,
             where + ".attributes." + it.key() + ": matrices cannot be coded with Draco");
@@ -152,8 +162,10 @@ std::vector<detail::DracoAttribute> static_attributes(const gltf::Document& inpu
   return out;
 }
 
-std::vector<uint32_t> primitive_indices(const gltf::Document& input, const json& prim, size_t vertex_count) {
-  if (prim.contains("indices")) return gltf::read_indices(input, prim["indices"].get<int>());
+std::vector<uint32_t> primitive_indices(const gltf::Document& input, const json& prim, size_t vertex_count,
+                                        const std::string& where) {
+  if (member(prim, "indices"))
+    return gltf::read_indices(input, int(get_index(prim, "indices", array_size(input.json, "accessors", input.name), where)));
   std::vector<uint32_t> indices(vertex_count);
   for (size_t i = 0; i < vertex_count; ++i) indices[i] = uint32_t(i);
   return indices;
@@ -166,13 +178,13 @@ void attach_draco(gltf::Document& doc, std::vector<int>& refs, json& prim, const
   json ext = {{"bufferView", gltf::add_buffer_view(doc, draco.bytes.data(), draco.bytes.size(), 0)},
               {"attributes", json::object()}};
   for (size_t i = 0; i < attributes.size(); ++i) {
-    int acc = own(doc, refs, prim["attributes"][attributes[i].name].get<int>());
+    int acc = own(doc, refs, prim["attributes"][attributes[i].name], "attributes." + attributes[i].name);
     prim["attributes"][attributes[i].name] = acc;
     detail::strip_data(doc.json["accessors"][size_t(acc)]);
     ext["attributes"][attributes[i].name] = draco.unique_ids[i];
   }
   if (prim.contains("indices")) {
-    int acc = own(doc, refs, prim["indices"].get<int>());
+    int acc = own(doc, refs, prim["indices"], "indices");
     prim["indices"] = acc;
     detail::strip_data(doc.json["accessors"][size_t(acc)]);
   } else {
@@ -242,7 +254,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 
   // POSITION: no data; the decoder fills it with frame 0 of the stream. Exact min/max of that.
   const size_t per_frame = size_t(V) * 3;
-  int pos = own(doc, refs, prim["attributes"]["POSITION"].get<int>());
+  int pos = own(doc, refs, prim["attributes"]["POSITION"], where + ".attributes.POSITION");
   prim["attributes"]["POSITION"] = pos;
   json& pa = doc.json["accessors"][size_t(pos)];
   detail::strip_data(pa);
@@ -258,7 +270,8 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
     json t = in_prim["targets"][k - 1];
     t.erase("NORMAL");
     t.erase("TANGENT");
-    int acc = t.contains("POSITION") ? own(doc, refs, t["POSITION"].get<int>()) : new_accessor(doc, refs, 5126, V, "VEC3");
+    int acc = t.contains("POSITION") ? own(doc, refs, t["POSITION"], where + ".targets.POSITION")
+                                     : new_accessor(doc, refs, 5126, V, "VEC3");
     t["POSITION"] = acc;
     for (size_t i = 0; i < per_frame; ++i) delta[i] = detail::target_delta(e.decoded[i], e.decoded[k * per_frame + i]);
     json& ta = doc.json["accessors"][size_t(acc)];
@@ -293,14 +306,15 @@ bool encode_static(const gltf::Document& input, gltf::Document& doc, std::vector
                    double bound) {
   const json& in_prim = input.json["meshes"][m]["primitives"][p];
   if (!in_prim.contains("attributes") || !in_prim["attributes"].contains("POSITION")) return false;
-  if (in_prim.value("mode", 4) != 4 || in_prim.contains("targets")) return false;
-  if (in_prim.contains("extensions") && in_prim["extensions"].contains(kDracoName)) return false;
   std::string where = input.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
-  int position = in_prim["attributes"]["POSITION"].get<int>();
+  if (gltf::detail::get_uint(in_prim, "mode", 4, where) != 4 || in_prim.contains("targets")) return false;
+  if (in_prim.contains("extensions") && in_prim["extensions"].contains(kDracoName)) return false;
+  int position = int(get_index(in_prim["attributes"], "POSITION", array_size(input.json, "accessors", input.name),
+                               where + ".attributes"));
   gltf::AccessorInfo info = gltf::accessor_info(input, position);
   if (info.count > 0xffffffffu || info.components != 3) return false;
   uint32_t V = uint32_t(info.count);
-  std::vector<uint32_t> indices = primitive_indices(input, in_prim, V);
+  std::vector<uint32_t> indices = primitive_indices(input, in_prim, V, where);
   if (indices.empty() || indices.size() % 3 != 0 || uint64_t(V) > 3 * uint64_t(indices.size() / 3)) return false;
   std::vector<detail::DracoAttribute> attributes = static_attributes(input, in_prim, true, where);
   for (auto& a : attributes) {
@@ -333,8 +347,10 @@ bool encode_static(const gltf::Document& input, gltf::Document& doc, std::vector
 
 // A weights output accessor whose every keyframe is all zeros or has exactly one weight of 1
 // (the rest 0) becomes sparse: the zeros need no bytes. Returns the bytes saved (0: unchanged).
-bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs, int output,
+// `output`: the sampler's output member, an accessor of the input.
+bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs, const json& output_slot,
                      uint64_t* before, uint64_t* after) {
+  const int output = int(index_value(output_slot, array_size(input.json, "accessors", input.name), input.name + ": sampler output"));
   const json& a = input.json["accessors"][size_t(output)];
   if (a.contains("sparse") || !a.contains("bufferView") || a.value("componentType", 0) != 5126) return false;
   std::vector<float> w = gltf::read_accessor_floats(input, output);
@@ -349,7 +365,7 @@ bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vect
   int type = w.size() <= 256 ? 5121 : w.size() <= 65536 ? 5123 : 5125;
   size_t isize = detail::component_size(type);
   if (ones.size() * (isize + 4) * 2 >= w.size() * 4) return false;  // not worth it
-  int acc = own(doc, refs, output);
+  int acc = own(doc, refs, output_slot, input.name + ": sampler output");
   json& out = doc.json["accessors"][size_t(acc)];
   detail::strip_data(out);
   *before += w.size() * 4;
@@ -371,7 +387,15 @@ bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vect
 
 EncodeResult encode_document(const gltf::Document& input, const ContainerOptions& options) {
   require(!is_compressed(input), input.name + ": already uses " + std::string(kExtensionName));
-  std::vector<gltf::SequencePrimitive> sequences = gltf::extract_sequences(input);
+  // Memory, from the declared counts before any frame exists: the input and the copy the result
+  // is made from, and the frames with the encoder's copies of them.
+  MemoryBudget budget(options.max_memory);
+  uint64_t input_bytes = 0;
+  for (const auto& b : input.buffers) input_bytes += b.size();
+  budget.take(2 * input_bytes, "the input document and its copy");
+  budget.take(kEncodeFrameCopies * gltf::sequence_frame_bytes(input), "the frames to encode and their working copies");
+  std::vector<gltf::SequencePrimitive> sequences = gltf::extract_sequences(input, options.max_memory);
+  const size_t accessors = array_size(input.json, "accessors", input.name);
   EncodeResult result;
   result.document = input;
   gltf::Document& doc = result.document;
@@ -383,9 +407,10 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
     // Every target must be a POSITION (plus optional NORMAL/TANGENT) delta of the base's shape.
     for (size_t t = 0; t < prim["targets"].size(); ++t) {
       const json& target = prim["targets"][t];
-      require(target.is_object(), where + ".targets[" + std::to_string(t) + "]: must be an object");
+      const std::string tw = where + ".targets[" + std::to_string(t) + "]";
+      require(target.is_object(), tw + ": must be an object");
       if (!target.contains("POSITION")) continue;
-      gltf::AccessorInfo info = gltf::accessor_info(input, target["POSITION"].get<int>());
+      gltf::AccessorInfo info = gltf::accessor_info(input, int(get_index(target, "POSITION", accessors, tw)));
       require(info.components == 3 && info.count == sp.sequence.vertex_count,
               where + ".targets[" + std::to_string(t) + "].POSITION: not a VEC3 delta of the base's vertices");
     }
@@ -413,7 +438,8 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
         }
         const json& in_prim = mesh["primitives"][p];
         if (b == 0 && in_prim.contains("attributes") && in_prim["attributes"].contains("POSITION")) {
-          const json& acc = input.json["accessors"][in_prim["attributes"]["POSITION"].get<size_t>()];
+          const std::string pw = input.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+          const json& acc = input.json["accessors"][get_index(in_prim["attributes"], "POSITION", accessors, pw + ".attributes")];
           double d = 0;
           if (acc.contains("min") && acc.contains("max") && acc["min"].size() == 3 && acc["max"].size() == 3)
             for (size_t k = 0; k < 3; ++k) {
@@ -427,29 +453,35 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
     }
   }
 
-  // One-hot weights animations of the meshes with compressed primitives.
-  if (options.compact_weights && doc.json.contains("animations")) {
-    std::vector<bool> animated_mesh(doc.json.contains("meshes") ? doc.json["meshes"].size() : 0, false);
+  // One-hot weights animations of the meshes with compressed primitives. References that lead
+  // nowhere (a channel's node, a node's mesh, a sampler, an output) are the validator's business:
+  // such a channel is left as it is.
+  if (options.compact_weights && doc.json.contains("animations") && doc.json["animations"].is_array()) {
+    std::vector<bool> animated_mesh(array_size(doc.json, "meshes", doc.name), false);
     for (const auto& r : result.primitives) animated_mesh[size_t(r.mesh)] = true;
-    std::vector<bool> done(doc.json["accessors"].size(), false);
+    const size_t nodes = array_size(doc.json, "nodes", doc.name);
+    std::vector<bool> done(accessors, false);  // the input's accessors (the weights are read from it)
     for (json& anim : doc.json["animations"]) {
-      if (!anim.contains("channels") || !anim.contains("samplers")) continue;
-      for (const json& channel : anim["channels"]) {
-        const json& target = channel.value("target", json::object());
-        if (target.value("path", std::string()) != "weights" || !target.contains("node")) continue;
-        size_t node = target["node"].get<size_t>();
-        if (!doc.json.contains("nodes") || node >= doc.json["nodes"].size()) continue;
-        const json& n = doc.json["nodes"][node];
-        if (!n.contains("mesh") || !animated_mesh[n["mesh"].get<size_t>()]) continue;
-        size_t sampler = channel["sampler"].get<size_t>();
-        if (sampler >= anim["samplers"].size()) continue;
-        json& s = anim["samplers"][sampler];
-        if (s.value("interpolation", std::string("LINEAR")) == "CUBICSPLINE") continue;
-        int output = s["output"].get<int>();
-        if (output < 0 || size_t(output) >= done.size() || done[size_t(output)]) continue;
-        done[size_t(output)] = true;
+      const json* channels = member(anim, "channels");
+      if (!channels || !channels->is_array() || !member(anim, "samplers") || !anim["samplers"].is_array()) continue;
+      for (const json& channel : *channels) {
+        const json* target = member(channel, "target");
+        const json* path = target ? member(*target, "path") : nullptr;
+        if (!path || *path != "weights") continue;
+        auto node = find_index(member(*target, "node"), nodes);
+        if (!node) continue;
+        auto mesh = find_index(member(doc.json["nodes"][*node], "mesh"), animated_mesh.size());
+        if (!mesh || !animated_mesh[*mesh]) continue;
+        auto sampler = find_index(member(channel, "sampler"), anim["samplers"].size());
+        if (!sampler) continue;
+        json& s = anim["samplers"][*sampler];
+        const json* interpolation = member(s, "interpolation");
+        if (interpolation && *interpolation == "CUBICSPLINE") continue;
+        auto output = find_index(member(s, "output"), done.size());
+        if (!output || done[*output]) continue;
+        done[*output] = true;
         int before = int(doc.json["accessors"].size());
-        if (compact_weights(input, doc, refs, output, &result.weights_bytes_before, &result.weights_bytes_after)) {
+        if (compact_weights(input, doc, refs, s["output"], &result.weights_bytes_before, &result.weights_bytes_after)) {
           ++result.compacted_weight_accessors;
           if (int(doc.json["accessors"].size()) > before) s["output"] = before;  // took a copy
         }

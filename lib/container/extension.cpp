@@ -1,8 +1,12 @@
 // The extension object on a primitive: reading and checking it (every index, length and count
 // against the document and the stream header before anything is decoded).
+#include <algorithm>
+#include <cstdint>
+
 #include "common/error.h"
 #include "container/container.h"
 #include "container/internal.h"
+#include "gltf/json_util.h"
 
 namespace strata::container {
 
@@ -27,6 +31,7 @@ ParsedExtension parse_extension(const gltf::Document& doc, const json& ext, cons
   require(ext.contains("layers") && ext["layers"].is_array(), where + ".layers: missing or not an array");
   ParsedExtension p;
   auto [data, size] = view_bytes(doc, ext["header"], where + ".header");
+  p.header_view = {data, size};
   std::vector<uint64_t> sizes;
   try {
     p.header = parse_header(data, size, &p.header_size, &sizes);
@@ -77,18 +82,49 @@ gltf::WriteOptions write_options() {
   return o;
 }
 
+namespace {
+
+// Where some of a stream's bytes are in memory (the document's buffers), and whose they are.
+struct StreamBytes {
+  uintptr_t begin = 0, end = 0;
+  size_t primitive = 0;  // index into list_compressed's result
+};
+
+// Refuses stream bufferViews (of one primitive or of two) that share bytes.
+void check_streams_disjoint(std::vector<StreamBytes> ranges, const std::vector<CompressedInfo>& primitives,
+                            const std::string& name) {
+  std::sort(ranges.begin(), ranges.end(), [](const StreamBytes& a, const StreamBytes& b) { return a.begin < b.begin; });
+  auto label = [&](size_t k) {
+    return "meshes[" + std::to_string(primitives[k].mesh) + "].primitives[" + std::to_string(primitives[k].primitive) + "]";
+  };
+  for (size_t i = 1, furthest = 0; i < ranges.size(); ++i) {
+    const StreamBytes &a = ranges[furthest], &b = ranges[i];  // a: the earlier range that ends last
+    if (b.begin < a.end)
+      throw Error(name + ": the streams of " + label(a.primitive) + " and " + label(b.primitive) +
+                  " share bytes (each " + kExtensionName + " bufferView has bytes of its own)");
+    if (b.end > a.end) furthest = i;
+  }
+}
+
+}  // namespace
+
 std::vector<CompressedInfo> list_compressed(const gltf::Document& doc) {
   std::vector<CompressedInfo> out;
+  std::vector<StreamBytes> ranges;
   if (!doc.json.contains("meshes") || !doc.json["meshes"].is_array()) return out;
   for (size_t m = 0; m < doc.json["meshes"].size(); ++m) {
     const json& mesh = doc.json["meshes"][m];
     if (!mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
     for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
       const json& prim = mesh["primitives"][p];
-      if (!prim.contains("extensions") || !prim["extensions"].contains(kExtensionName)) continue;
+      const json* extensions = gltf::detail::member(prim, "extensions");
+      const json* extension = extensions ? gltf::detail::member(*extensions, kExtensionName) : nullptr;
+      if (!extension) continue;
       std::string where = doc.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) +
                           "].extensions." + kExtensionName;
-      detail::ParsedExtension e = detail::parse_extension(doc, prim["extensions"][kExtensionName], where);
+      detail::ParsedExtension e = detail::parse_extension(doc, *extension, where);
+      for (const ChunkView& v : e.chunks) ranges.push_back({uintptr_t(v.data), uintptr_t(v.data) + v.size, out.size()});
+      ranges.push_back({uintptr_t(e.header_view.data), uintptr_t(e.header_view.data) + e.header_view.size, out.size()});
       CompressedInfo info;
       info.mesh = int(m);
       info.primitive = int(p);
@@ -98,6 +134,7 @@ std::vector<CompressedInfo> list_compressed(const gltf::Document& doc) {
       out.push_back(std::move(info));
     }
   }
+  check_streams_disjoint(std::move(ranges), out, doc.name);
   return out;
 }
 

@@ -98,6 +98,7 @@ std::vector<int> accessor_references(const json& root);
 struct ParsedExtension {
   StreamHeader header;
   size_t header_size = 0;
+  ChunkView header_view;          // the header's bytes
   std::vector<ChunkView> chunks;  // layer_count chunks, coarse to fine
   std::vector<uint64_t> chunk_sizes;
   bool vertex_map = false;  // edgebreaker Draco with dracoVertexMap (else sequential)

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "codec/codec.h"
+
 namespace strata::gltf {
 
 struct Document {
@@ -39,14 +41,17 @@ struct Document {
 // KHR_draco_mesh_compression primitives get ordinary accessors (Draco point order kept) and
 // EXT_meshopt_compression bufferViews are decompressed into their fallback buffers; both extensions
 // are then removed from the document. Throws Error naming the file on any malformed input.
-Document read_document(const std::string& path);
+// max_memory caps the sum of what reading allocates beyond the file's own bytes: the parsed JSON
+// (estimated while parsing; nesting deeper than detail::kMaxJsonDepth = 512 is refused), every
+// buffer (GLB BIN copy, data: URIs, external files, meshopt fallbacks) and the Draco-decoded data.
+Document read_document(const std::string& path, uint64_t max_memory = kDefaultMaxMemory);
 
 // Same from memory. base_dir resolves external .bin and image URIs; name is used in messages.
 // external_files = false: the file system is never touched, and a buffer whose URI is not a data:
 // URI is an error (for bytes from an untrusted source, e.g. the loader API: a URI such as
 // "/etc/passwd" must not pull a local file into the document).
 Document parse_document(const uint8_t* data, size_t size, const std::string& base_dir, const std::string& name,
-                        bool external_files = true);
+                        bool external_files = true, uint64_t max_memory = kDefaultMaxMemory);
 
 struct WriteOptions {
   // .gltf output only: embed the buffer as a base64 data: URI instead of writing a .bin beside it.

@@ -9,6 +9,7 @@
 #include <draco/compression/decode.h>
 
 #include <cstring>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -144,25 +145,48 @@ namespace {
 const char* kName = "KHR_draco_mesh_compression";
 const char* kStrataName = "STRATA_morph_compression";
 
-void decode_primitive(Document& doc, json& primitive, size_t mesh_index, size_t primitive_index, const std::string& where) {
+// Bytes of a decoded Draco mesh's values and faces (what it holds, and about what the glTF
+// accessors made from it take).
+uint64_t mesh_bytes(const draco::Mesh& mesh) {
+  uint64_t components = 0;
+  for (int32_t i = 0; i < mesh.num_attributes(); ++i) components += uint64_t(mesh.attribute(i)->num_components());
+  return uint64_t(mesh.num_points()) * components * 4 + uint64_t(mesh.num_faces()) * 12;
+}
+
+// Draco meshes decoded so far, by bufferView: primitives that share one are decoded once (so the
+// work is bounded by the file's Draco bytes); each mesh's bytes are taken from the budget once,
+// and those of the accessors made from it once per primitive.
+struct DecodedMeshes {
+  MemoryBudget& budget;
+  std::map<size_t, std::unique_ptr<draco::Mesh>> by_view;
+};
+
+void decode_primitive(Document& doc, json& primitive, size_t mesh_index, size_t primitive_index, const std::string& where,
+                      DecodedMeshes& decoded) {
   const json& ext = primitive["extensions"][kName];
   size_t views = array_size(doc.json, "bufferViews", doc.name);
   size_t view_index = get_index(ext, "bufferView", views, where);
-  const json& view = doc.json["bufferViews"][view_index];
-  const std::vector<uint8_t>& buffer = doc.buffers[size_t(view["buffer"].get<uint64_t>())];
-  size_t offset = size_t(get_uint(view, "byteOffset", 0, where));
-  size_t length = size_t(view["byteLength"].get<uint64_t>());
-
-  uint64_t index_count = 0;
-  if (const json* ind = member(primitive, "indices")) {
+  std::unique_ptr<draco::Mesh>& cached = decoded.by_view[view_index];
+  if (!cached) {
+    // check_buffer_views has placed every bufferView inside its buffer.
+    const json& view = doc.json["bufferViews"][view_index];
+    const std::vector<uint8_t>& buffer = doc.buffers[size_t(view["buffer"].get<uint64_t>())];
+    size_t offset = size_t(get_uint(view, "byteOffset", 0, where));
+    size_t length = size_t(view["byteLength"].get<uint64_t>());
+    uint64_t index_count = 0;
     size_t accessor_count = array_size(doc.json, "accessors", doc.name);
-    if (detail::is_index(*ind) && ind->get<uint64_t>() < accessor_count) {
-      const json* count = member(doc.json["accessors"][ind->get<size_t>()], "count");
+    if (auto ind = find_index(member(primitive, "indices"), accessor_count)) {
+      const json* count = member(doc.json["accessors"][*ind], "count");
       if (count && detail::is_index(*count)) index_count = count->get<uint64_t>();
     }
+    cached = decode_draco_mesh(buffer.data() + offset, length, index_count, where);
+    decoded.budget.take(mesh_bytes(*cached), "Draco-decoded meshes");
   }
-  std::unique_ptr<draco::Mesh> mesh =
-      decode_draco_mesh(reinterpret_cast<const uint8_t*>(buffer.data()) + offset, length, index_count, where);
+  const draco::Mesh* mesh = cached.get();
+  // The accessors this primitive gets: one value per point (or vertex) per component, and the
+  // triangles; counted twice for the growth of buffer 0 they are appended to.
+  decoded.budget.take(2 * mesh_bytes(*mesh), "Draco-decoded accessors");
+  const uint64_t length = doc.json["bufferViews"][view_index]["byteLength"].get<uint64_t>();
   uint32_t points = mesh->num_points();
   json& prim_attributes = primitive["attributes"];
   size_t accessors = array_size(doc.json, "accessors", doc.name);
@@ -186,7 +210,7 @@ void decode_primitive(Document& doc, json& primitive, size_t mesh_index, size_t 
   require(attributes && attributes->is_object(), where + ".attributes: missing");
   for (auto it = attributes->begin(); it != attributes->end(); ++it) {
     std::string aw = where + ".attributes." + it.key();
-    require(detail::is_index(*it), aw + ": must be a Draco attribute id");
+    require(detail::is_index(*it) && it->get<uint64_t>() <= 0xffffffffu, aw + ": must be a Draco attribute id");
     const draco::PointAttribute* att = mesh->GetAttributeByUniqueId(it->get<uint32_t>());
     require(att != nullptr, aw + ": no Draco attribute with id " + std::to_string(it->get<uint32_t>()));
     require(prim_attributes.contains(it.key()), aw + ": not among the primitive's attributes");
@@ -252,9 +276,10 @@ void decode_primitive(Document& doc, json& primitive, size_t mesh_index, size_t 
 
 }  // namespace
 
-void decode_draco(Document& doc) {
+void decode_draco(Document& doc, MemoryBudget& budget) {
   size_t meshes = array_size(doc.json, "meshes", doc.name);
   bool any = false;
+  DecodedMeshes decoded{budget, {}};
   for (size_t m = 0; m < meshes; ++m) {
     json& mesh = doc.json["meshes"][m];
     if (!member(mesh, "primitives") || !mesh["primitives"].is_array()) continue;
@@ -264,7 +289,8 @@ void decode_draco(Document& doc) {
       if (!exts || !member(*exts, kName)) continue;
       any = true;
       decode_primitive(doc, primitive, m, p, doc.name + ": meshes[" + std::to_string(m) + "].primitives[" +
-                                           std::to_string(p) + "].extensions." + kName);
+                                           std::to_string(p) + "].extensions." + kName,
+                       decoded);
     }
   }
   if (any) doc.decoded_extensions.push_back(kName);

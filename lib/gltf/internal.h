@@ -16,8 +16,9 @@ void check_buffer_views(const Document& document);
 // removes the extension from the document.
 void decode_meshopt(Document& document);
 
-// draco.cpp: replaces every KHR_draco_mesh_compression primitive by plain accessors.
-void decode_draco(Document& document);
+// draco.cpp: replaces every KHR_draco_mesh_compression primitive by plain accessors, taking the
+// decoded data's bytes from the budget before each primitive's data is made.
+void decode_draco(Document& document, MemoryBudget& budget);
 
 // base64.cpp
 std::vector<uint8_t> base64_decode(const std::string& text, size_t begin, const std::string& what);

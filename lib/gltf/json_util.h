@@ -7,9 +7,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "codec/codec.h"
 #include "common/error.h"
 
 namespace strata::gltf::detail {
@@ -47,12 +49,28 @@ inline uint64_t get_uint(const json& object, const char* key, int64_t fallback, 
   return v->get<uint64_t>();
 }
 
-// An index member that must refer into an array of `limit` elements.
-inline size_t get_index(const json& object, const char* key, size_t limit, const std::string& where) {
-  uint64_t i = get_uint(object, key, -1, where);
-  require(i < limit, where + "." + key + ": index " + std::to_string(i) + " out of range (" + std::to_string(limit) +
+// A JSON value that must be an index into an array of `limit` elements; `where` names the value.
+// Every index strata follows goes through this (or get_index / find_index below).
+inline size_t index_value(const json& v, size_t limit, const std::string& where) {
+  require(is_index(v), where + ": must be a non-negative integer");
+  uint64_t i = v.get<uint64_t>();
+  require(i < limit, where + ": index " + std::to_string(i) + " out of range (" + std::to_string(limit) +
                          " available)");
   return size_t(i);
+}
+
+// An index member that must refer into an array of `limit` elements.
+inline size_t get_index(const json& object, const char* key, size_t limit, const std::string& where) {
+  const json* v = member(object, key);
+  require(v != nullptr, where + "." + key + ": missing");
+  return index_value(*v, limit, where + "." + key);
+}
+
+// The index `v` holds when it is one below `limit`, else nothing: for references strata only looks
+// through and leaves to the glTF validator (e.g. an animation channel whose node does not exist).
+inline std::optional<size_t> find_index(const json* v, size_t limit) {
+  if (!v || !is_index(*v) || v->get<uint64_t>() >= limit) return std::nullopt;
+  return size_t(v->get<uint64_t>());
 }
 
 inline std::string at(const char* array, size_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
@@ -86,6 +104,52 @@ inline bool has_extension_declared(const json& root, const char* list, const std
   for (const json& e : *a)
     if (e.is_string() && e.get<std::string>() == name) return true;
   return false;
+}
+
+// Deepest nesting of arrays and objects a document may have (the glTF JSON, its extras and
+// extensions included). Real files nest about 10 levels; the limit keeps every recursive walk of
+// the parsed value (copy, comparison, dump) far from the stack's end.
+constexpr size_t kMaxJsonDepth = 512;
+
+// Parses untrusted JSON text. Refuses (Error naming `name`) invalid JSON, nesting deeper than
+// kMaxJsonDepth, and a document whose parsed form does not fit the budget. Both are found by one
+// pass over the text before parsing (nlohmann's parser is iterative, but its callback variant,
+// which sees the depth, rescans the parent at the end of every object: quadratic in a long array
+// of objects such as 10^6 morph targets). The size is an estimate: 48 bytes per array or object,
+// 64 per object member, 16 per value, plus the strings' bytes.
+inline json parse_json(const uint8_t* data, size_t size, const std::string& name, MemoryBudget& budget) {
+  size_t depth = 0;
+  uint64_t containers = 0, members = 0, separators = 0, string_bytes = 0;
+  bool in_string = false, escaped = false;
+  for (size_t i = 0; i < size; ++i) {
+    const uint8_t c = data[i];
+    if (in_string) {
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
+      else
+        ++string_bytes;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      ++containers;
+      require(++depth <= kMaxJsonDepth, name + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                                            " levels (strata's limit)");
+    } else if (c == ']' || c == '}') {
+      depth -= depth > 0;
+    } else if (c == ':') {
+      ++members;
+    } else if (c == ',') {
+      ++separators;
+    }
+  }
+  budget.take(48 * containers + 64 * members + 16 * (separators + containers + 1) + string_bytes, "the parsed JSON");
+  json value = json::parse(data, data + size, nullptr, false);
+  require(!value.is_discarded(), name + ": invalid JSON");
+  return value;
 }
 
 // JSON paths like "/accessors/*/bufferView" ("*" = every array element or object member).

@@ -162,7 +162,11 @@ Container split_glb(const uint8_t* data, size_t size, const std::string& name) {
   return c;
 }
 
-void load_buffers(Document& doc, const Container& container, uint64_t input_bytes, bool external_files) {
+// Resolves every buffer, counting the bytes against the document's memory budget before each
+// allocation: a file's buffers may claim far more than the file holds (fallback buffers, external
+// files), and the cap covers their sum, not only each one.
+void load_buffers(Document& doc, const Container& container, uint64_t input_bytes, bool external_files,
+                  MemoryBudget& budget) {
   const json& root = doc.json;
   size_t n = array_size(root, "buffers", doc.name);
   doc.buffers.resize(n);
@@ -183,13 +187,20 @@ void load_buffers(Document& doc, const Container& container, uint64_t input_byte
         size_t comma = u.find(',');
         require(comma != std::string::npos && u.rfind(";base64", comma) != std::string::npos,
                 where + ": data: URI is not base64");
+        budget.take((u.size() - comma) / 4 * 3, "buffers");
         bytes = detail::base64_decode(u, comma + 1, where);
       } else {
         require(external_files, where + ": external buffer '" + u + "' (only data: URIs and the GLB BIN chunk are read here)");
-        bytes = detail::read_file(detail::local_file(doc.base_dir, u, where), where);
+        const std::string path = detail::local_file(doc.base_dir, u, where);
+        std::error_code ec;
+        const uint64_t file_size = std::filesystem::file_size(path, ec);
+        if (!ec) budget.take(file_size, "buffers");  // else read_file says why it cannot read it
+        bytes = detail::read_file(path, where);
+        if (ec) budget.take(bytes.size(), "buffers");
       }
       total += bytes.size();
     } else if (i == 0 && container.bin) {
+      budget.take(container.bin_size, "buffers");
       bytes.assign(container.bin, container.bin + container.bin_size);
       require(bytes.size() >= length && bytes.size() - length < 4,
               where + ": byteLength " + std::to_string(length) + " does not match the GLB BIN chunk (" +
@@ -212,6 +223,7 @@ void load_buffers(Document& doc, const Container& container, uint64_t input_byte
     uint64_t length = root["buffers"][i]["byteLength"].get<uint64_t>();
     require(length <= 64 * total + 65536, doc.name + ": " + at("buffers", i) + ".byteLength " +
                                               std::to_string(length) + " is implausibly large for its compressed data");
+    budget.take(length, "buffers (EXT_meshopt_compression fallbacks)");
     doc.buffers[i].assign(size_t(length), 0);
   }
 }
@@ -224,7 +236,7 @@ void check_accessors(const Document& doc) {
 }  // namespace
 
 Document parse_document(const uint8_t* data, size_t size, const std::string& base_dir, const std::string& name,
-                        bool external_files) {
+                        bool external_files, uint64_t max_memory) {
   Document doc;
   doc.name = name;
   doc.base_dir = base_dir;
@@ -235,26 +247,26 @@ Document parse_document(const uint8_t* data, size_t size, const std::string& bas
     container.json = data;
     container.json_size = size;
   }
-  doc.json = json::parse(container.json, container.json + container.json_size, nullptr, false);
-  require(!doc.json.is_discarded(), name + ": invalid JSON");
+  MemoryBudget budget(max_memory);
+  doc.json = detail::parse_json(container.json, container.json_size, name, budget);
   require(doc.json.is_object(), name + ": the glTF JSON is not an object");
   const json* asset = member(doc.json, "asset");
   require(asset && asset->is_object(), name + ": missing asset object (not a glTF file?)");
   const json* version = member(*asset, "version");
   require(version && version->is_string() && version->get<std::string>().compare(0, 2, "2.") == 0,
           name + ": asset.version is not 2.x");
-  load_buffers(doc, container, size, external_files);
+  load_buffers(doc, container, size, external_files, budget);
   detail::check_buffer_views(doc);
   detail::decode_meshopt(doc);
-  detail::decode_draco(doc);
+  detail::decode_draco(doc, budget);
   check_accessors(doc);
   return doc;
 }
 
-Document read_document(const std::string& path) {
+Document read_document(const std::string& path, uint64_t max_memory) {
   std::vector<uint8_t> data = detail::read_file(path, path);
   std::string dir = std::filesystem::path(path).parent_path().string();
-  return parse_document(data.data(), data.size(), dir, path);
+  return parse_document(data.data(), data.size(), dir, path, true, max_memory);
 }
 
 }  // namespace strata::gltf

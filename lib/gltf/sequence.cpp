@@ -114,7 +114,16 @@ bool harmless_extension(const std::string& name) {
 
 }  // namespace
 
-std::vector<SequencePrimitive> extract_sequences(const Document& doc) {
+namespace {
+
+// A primitive extract_sequences makes a sequence of, with its declared size (nothing read yet).
+struct SequenceCandidate {
+  size_t mesh = 0, primitive = 0;
+  int position = -1;  // the base POSITION accessor
+  size_t vertices = 0, frames = 0;
+};
+
+std::vector<SequenceCandidate> sequence_candidates(const Document& doc) {
   const json& root = doc.json;
   if (const json* required = member(root, "extensionsRequired")) {
     require(required->is_array(), doc.name + ": extensionsRequired must be an array");
@@ -125,17 +134,13 @@ std::vector<SequencePrimitive> extract_sequences(const Document& doc) {
                                             ", which strata cannot decode (geometry would be wrong)");
     }
   }
-  std::vector<SequencePrimitive> out;
+  std::vector<SequenceCandidate> out;
   size_t meshes = array_size(root, "meshes", doc.name);
   size_t accessors = array_size(root, "accessors", doc.name);
   for (size_t m = 0; m < meshes; ++m) {
-    const json& mesh = root["meshes"][m];
     std::string mw = doc.name + ": meshes[" + std::to_string(m) + "]";
-    const json* primitives = member(mesh, "primitives");
+    const json* primitives = member(root["meshes"][m], "primitives");
     require(primitives && primitives->is_array(), mw + ".primitives: missing");
-    std::string mesh_name = "mesh" + std::to_string(m);
-    if (const json* name = member(mesh, "name"); name && name->is_string() && !name->get<std::string>().empty())
-      mesh_name = name->get<std::string>();
     for (size_t p = 0; p < primitives->size(); ++p) {
       const json& prim = (*primitives)[p];
       std::string pw = mw + ".primitives[" + std::to_string(p) + "]";
@@ -148,53 +153,89 @@ std::vector<SequencePrimitive> extract_sequences(const Document& doc) {
       if (get_uint(prim, "mode", 4, pw) != 4) continue;  // see the comment at the top of the file
       const json* attributes = member(prim, "attributes");
       require(attributes && attributes->is_object(), pw + ".attributes: missing");
-      int position = int(get_index(*attributes, "POSITION", accessors, pw + ".attributes"));
-      AccessorInfo info = accessor_info(doc, position);
+      SequenceCandidate c;
+      c.mesh = m;
+      c.primitive = p;
+      c.position = int(get_index(*attributes, "POSITION", accessors, pw + ".attributes"));
+      AccessorInfo info = accessor_info(doc, c.position);
       require(info.components == 3, pw + ": POSITION is not VEC3");
-      std::vector<float> base = read_accessor_floats(doc, position);
-      size_t v = info.count;
-      require(v <= 0xffffffffu, pw + ": too many vertices");
-
-      SequencePrimitive sp;
-      sp.mesh = int(m);
-      sp.primitive = int(p);
-      MeshSequence& s = sp.sequence;
-      s.name = primitives->size() > 1 ? mesh_name + "." + std::to_string(p) : mesh_name;
-      s.vertex_count = uint32_t(v);
-      size_t frames = targets->size() + 1;
-      require(frames <= (size_t(1) << 40) / (v * 12 + 1), pw + ": frame data too large");
-      s.positions.resize(frames * v * 3);
-      std::copy(base.begin(), base.end(), s.positions.begin());
-      for (size_t k = 1; k < frames; ++k) {
-        float* frame = s.frame(k);
-        std::copy(base.begin(), base.end(), frame);
-        const json& target = (*targets)[k - 1];
-        if (!member(target, "POSITION")) continue;
-        int delta_index = int(get_index(target, "POSITION", accessors, pw + ".targets[" + std::to_string(k - 1) + "]"));
-        AccessorInfo dinfo = accessor_info(doc, delta_index);
-        require(dinfo.components == 3 && dinfo.count == v,
-                pw + ".targets[" + std::to_string(k - 1) + "].POSITION: must be VEC3 with the base's count " +
-                    std::to_string(v));
-        std::vector<float> delta = read_accessor_floats(doc, delta_index);
-        for (size_t i = 0; i < v * 3; ++i) frame[i] = base[i] + delta[i];
-      }
-      if (member(prim, "indices")) {
-        s.indices = read_indices(doc, int(get_index(prim, "indices", accessors, pw)));
-      } else {
-        s.indices.resize(v);
-        for (size_t i = 0; i < v; ++i) s.indices[i] = uint32_t(i);
-      }
-      require(s.indices.size() % 3 == 0, pw + ": index count " + std::to_string(s.indices.size()) +
-                                             " is not a multiple of 3");
-      for (size_t i = 0; i < s.indices.size(); ++i)
-        require(s.indices[i] < v, pw + ": index " + std::to_string(s.indices[i]) + " at position " + std::to_string(i) +
-                                      " is out of range (vertex count " + std::to_string(v) + ")");
-      auto times = detail::animation_frame_times(doc, m, targets->size());
-      sp.times_from_animation = times.has_value();
-      s.times = times ? *times : detail::default_frame_times(frames);
-      validate(s, pw);
-      out.push_back(std::move(sp));
+      c.vertices = info.count;
+      require(c.vertices <= 0xffffffffu, pw + ": too many vertices");
+      c.frames = targets->size() + 1;
+      require(c.frames <= (size_t(1) << 40) / (c.vertices * 12 + 1), pw + ": frame data too large");
+      out.push_back(c);
     }
+  }
+  return out;
+}
+
+}  // namespace
+
+uint64_t sequence_frame_bytes(const Document& doc) {
+  uint64_t total = 0;
+  for (const SequenceCandidate& c : sequence_candidates(doc)) total += uint64_t(c.frames) * c.vertices * 12;  // < 2^40 each
+  return total;
+}
+
+std::vector<SequencePrimitive> extract_sequences(const Document& doc, uint64_t max_memory) {
+  const json& root = doc.json;
+  const std::vector<SequenceCandidate> candidates = sequence_candidates(doc);
+  // The frames of every sequence, from the declared counts, before any is materialised.
+  MemoryBudget budget(max_memory);
+  for (const SequenceCandidate& c : candidates)
+    budget.take(uint64_t(c.frames) * c.vertices * 12, "frames of the animated primitives");
+  size_t accessors = array_size(root, "accessors", doc.name);
+  std::vector<SequencePrimitive> out;
+  for (const SequenceCandidate& c : candidates) {
+    const size_t m = c.mesh, p = c.primitive;
+    const json& mesh = root["meshes"][m];
+    const json& prim = mesh["primitives"][p];
+    const json& targets = prim["targets"];
+    std::string pw = doc.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+    std::string mesh_name = "mesh" + std::to_string(m);
+    if (const json* name = member(mesh, "name"); name && name->is_string() && !name->get<std::string>().empty())
+      mesh_name = name->get<std::string>();
+    std::vector<float> base = read_accessor_floats(doc, c.position);
+    const size_t v = c.vertices;
+
+    SequencePrimitive sp;
+    sp.mesh = int(m);
+    sp.primitive = int(p);
+    MeshSequence& s = sp.sequence;
+    s.name = mesh["primitives"].size() > 1 ? mesh_name + "." + std::to_string(p) : mesh_name;
+    s.vertex_count = uint32_t(v);
+    const size_t frames = c.frames;
+    s.positions.resize(frames * v * 3);
+    std::copy(base.begin(), base.end(), s.positions.begin());
+    for (size_t k = 1; k < frames; ++k) {
+      float* frame = s.frame(k);
+      std::copy(base.begin(), base.end(), frame);
+      const json& target = targets[k - 1];
+      if (!member(target, "POSITION")) continue;
+      int delta_index = int(get_index(target, "POSITION", accessors, pw + ".targets[" + std::to_string(k - 1) + "]"));
+      AccessorInfo dinfo = accessor_info(doc, delta_index);
+      require(dinfo.components == 3 && dinfo.count == v,
+              pw + ".targets[" + std::to_string(k - 1) + "].POSITION: must be VEC3 with the base's count " +
+                  std::to_string(v));
+      std::vector<float> delta = read_accessor_floats(doc, delta_index);
+      for (size_t i = 0; i < v * 3; ++i) frame[i] = base[i] + delta[i];
+    }
+    if (member(prim, "indices")) {
+      s.indices = read_indices(doc, int(get_index(prim, "indices", accessors, pw)));
+    } else {
+      s.indices.resize(v);
+      for (size_t i = 0; i < v; ++i) s.indices[i] = uint32_t(i);
+    }
+    require(s.indices.size() % 3 == 0, pw + ": index count " + std::to_string(s.indices.size()) +
+                                           " is not a multiple of 3");
+    for (size_t i = 0; i < s.indices.size(); ++i)
+      require(s.indices[i] < v, pw + ": index " + std::to_string(s.indices[i]) + " at position " + std::to_string(i) +
+                                    " is out of range (vertex count " + std::to_string(v) + ")");
+    auto times = detail::animation_frame_times(doc, m, frames - 1);
+    sp.times_from_animation = times.has_value();
+    s.times = times ? *times : detail::default_frame_times(frames);
+    validate(s, pw);
+    out.push_back(std::move(sp));
   }
   return out;
 }

@@ -22,7 +22,14 @@ struct SequencePrimitive {
 // other modes are skipped (no triangles to code). Frame times: see sequence.cpp.
 // Throws Error naming the file on malformed data or on a required extension that affects geometry
 // and is not understood.
-std::vector<SequencePrimitive> extract_sequences(const Document& document);
+// max_memory caps the frames materialised (12 bytes per vertex and frame, all primitives
+// together), checked from the declared counts before any is read.
+std::vector<SequencePrimitive> extract_sequences(const Document& document, uint64_t max_memory = kDefaultMaxMemory);
+
+// The bytes of the frames extract_sequences would materialise (12 per vertex and frame, summed
+// over the primitives), from the declared counts: for callers that need a multiple of that (an
+// encoder) to check their cap before extracting. Throws Error as extract_sequences does.
+uint64_t sequence_frame_bytes(const Document& document);
 
 // A standard morph-target animation of one sequence: base = frame 0, one POSITION target per
 // further frame (as deltas), min/max on every POSITION accessor, mesh.weights all 0,

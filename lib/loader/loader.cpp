@@ -9,6 +9,7 @@
 #include "container/container.h"
 #include "container/internal.h"
 #include "gltf/accessor.h"
+#include "gltf/json_util.h"
 #include "gltf/sequence_internal.h"
 #include "strata/strata.h"
 
@@ -102,11 +103,12 @@ namespace {
 
 // Only-JSON documents: external buffers replaced by data: URIs from the loader, so the gltf
 // reader needs no file system.
-std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const BufferLoader& loader) {
+std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const BufferLoader& loader, uint64_t max_memory) {
   std::vector<uint8_t> in(data, data + size);
   if (size >= 4 && std::memcmp(data, "glTF", 4) == 0) return in;
-  json root = json::parse(in.begin(), in.end(), nullptr, false);
-  if (root.is_discarded() || !root.is_object() || !root.contains("buffers") || !root["buffers"].is_array()) return in;
+  MemoryBudget budget(max_memory);
+  json root = gltf::detail::parse_json(in.data(), in.size(), "input", budget);  // depth-limited: dump() recurses
+  if (!root.is_object() || !root.contains("buffers") || !root["buffers"].is_array()) return in;
   bool changed = false;
   for (json& b : root["buffers"]) {
     if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string()) continue;
@@ -114,6 +116,7 @@ std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const Buff
     if (uri.compare(0, 5, "data:") == 0) continue;
     std::vector<uint8_t> bytes;
     require(loader && loader(percent_decode(uri), &bytes), "external buffer '" + uri + "' is not available");
+    budget.take(bytes.size() / 3 * 4 + 4, "external buffers");
     b["uri"] = "data:application/octet-stream;base64," + base64(bytes);
     changed = true;
   }
@@ -123,8 +126,8 @@ std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const Buff
 }
 
 void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::Impl& impl) {
-  std::vector<uint8_t> bytes = inline_buffers(data, size, loader);
-  impl.doc = gltf::parse_document(bytes.data(), bytes.size(), "", "input", /*external_files=*/false);
+  std::vector<uint8_t> bytes = inline_buffers(data, size, loader, impl.max_memory);
+  impl.doc = gltf::parse_document(bytes.data(), bytes.size(), "", "input", /*external_files=*/false, impl.max_memory);
   gltf::Document& doc = impl.doc;
   // What the open keeps beyond the input: decoded buffers (Draco, meshopt), then per primitive
   // its frame 0, connectivity and decomposition (counted below as they are made).
@@ -156,31 +159,34 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     const uint32_t V = p.header.vertex_count;
     require(!prim.contains("mode") || (prim["mode"].is_number_integer() && prim["mode"].get<int64_t>() == 4),
             where + ": must be a triangle list (mode 4)");
+    const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
     require(prim.contains("indices"), where + ": has no indices");
-    p.indices = gltf::read_indices(doc, prim["indices"].get<int>());
+    p.indices = gltf::read_indices(doc, int(gltf::detail::get_index(prim, "indices", accessors, where)));
     require(p.indices.size() % 3 == 0, where + ": index count is not a multiple of 3");
     for (uint32_t i : p.indices) require(i < V, where + ": index out of range");
     require(prim.contains("targets") && prim["targets"].is_array() && prim["targets"].size() + 1 == p.header.frame_count,
             where + ": the number of morph targets does not match the stream's frames");
-    require(prim["attributes"].contains("POSITION") &&
-                gltf::accessor_info(doc, prim["attributes"]["POSITION"].get<int>()).count == V,
-            where + ": POSITION count does not match the stream's vertex count");
+    const json* attributes = gltf::detail::member(prim, "attributes");
+    require(attributes && attributes->is_object(), where + ": has no attributes");
+    const size_t position = gltf::detail::get_index(*attributes, "POSITION", accessors, where + ".attributes");
+    require(gltf::accessor_info(doc, int(position)).count == V, where + ": POSITION count does not match the stream's vertex count");
     // Decomposition: a few tens of bytes per vertex and index; frame 0 and the seam groups.
     take(uint64_t(V) * (64 + 12) + uint64_t(p.indices.size()) * 48, "connectivity and decomposition");
     DecomposeOptions d;
     d.layer_count = int(p.header.layer_count);
     p.layers = decompose(p.indices.data(), p.indices.size(), V, d);
     check_layers_match(p.header, p.layers);
-    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+    for (auto it = attributes->begin(); it != attributes->end(); ++it) {
       if (it.key() == "POSITION") continue;
-      gltf::AccessorInfo ai = gltf::accessor_info(doc, it->get<int>());
+      const int index = int(gltf::detail::index_value(*it, accessors, where + ".attributes." + it.key()));
+      gltf::AccessorInfo ai = gltf::accessor_info(doc, index);
       require(ai.count == V && ai.components <= 4, where + ".attributes." + it.key() + ": not a per-vertex attribute");
       Attribute a;
       a.name = it.key();
       a.component_type = ai.component_type;
       a.components = ai.components;
       a.normalized = ai.normalized;
-      a.data = container::detail::accessor_bytes(doc, it->get<int>());
+      a.data = container::detail::accessor_bytes(doc, index);
       p.attributes.push_back(std::move(a));
     }
     PrimitiveInfo& info = p.info;

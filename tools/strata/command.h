@@ -21,6 +21,11 @@ void add_bench_command(CLI::App& app);
 // on stderr and returns exit code 1. Use as the callback of every subcommand.
 int run_guarded(const std::string& command, const std::function<void()>& body);
 
+// Adds --max-memory MIB (default kDefaultMaxMemory): the cap on the memory one input file may make
+// the command take (reading it, its buffers and decoded data, and what `work` names), which the
+// command converts with << 20 and passes to the library.
+void add_max_memory_option(CLI::App& cmd, uint64_t& mib, const std::string& work);
+
 // Exit code the subcommand callback wants main() to return.
 extern int g_exit_code;
 

@@ -22,6 +22,7 @@ struct CompareArgs {
   std::string ref;
   std::string test;
   bool json = false;
+  uint64_t max_memory_mib = 0;  // --max-memory, for each of the two files
 };
 
 struct Loaded {
@@ -31,7 +32,7 @@ struct Loaded {
 
 // A glTF file through the glTF reader (so compressed files work as they become readable), or an
 // OBJ/OFF sequence (a directory, or one frame file) as mesh 0 primitive 0.
-Loaded load(const std::string& path) {
+Loaded load(const std::string& path, uint64_t max_memory) {
   Loaded l;
   std::error_code ec;
   if (fs::is_directory(path, ec) || io::is_mesh_file_name(path)) {
@@ -43,8 +44,8 @@ Loaded load(const std::string& path) {
     for (const std::string& file : io::list_frame_files({path})) l.bytes += fs::file_size(file);
     return l;
   }
-  const gltf::Document document = gltf::read_document(path);
-  l.primitives = container::read_sequences(document);  // plain or STRATA_morph_compression
+  const gltf::Document document = gltf::read_document(path, max_memory);
+  l.primitives = container::read_sequences(document, max_memory);  // plain or STRATA_morph_compression
   require(!l.primitives.empty(), path + ": no mesh primitive with POSITION morph targets");
   l.bytes = fs::file_size(path);
   if (document.json.contains("buffers") && document.json["buffers"].is_array())
@@ -65,8 +66,8 @@ std::string number(double v) {
 }
 
 void run_compare(const CompareArgs& a) {
-  const Loaded ref = load(a.ref);
-  const Loaded test = load(a.test);
+  const Loaded ref = load(a.ref, a.max_memory_mib << 20);
+  const Loaded test = load(a.test, a.max_memory_mib << 20);
   ErrorMetrics total;
   size_t total_vertex_frames = 0;
   for (const gltf::SequencePrimitive& r : ref.primitives) {
@@ -144,6 +145,7 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("ref", args->ref, "original: .glb/.gltf, or an OBJ/OFF sequence directory")->required();
   cmd->add_option("test", args->test, "file to measure (e.g. decoded or compressed)")->required();
   cmd->add_flag("--json", args->json, "print one JSON object per line");
+  add_max_memory_option(*cmd, args->max_memory_mib, "decoded frames; for each file");
   cmd->callback([args] { run_guarded("compare", [&] { run_compare(*args); }); });
 }
 

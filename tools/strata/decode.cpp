@@ -15,18 +15,18 @@ struct DecodeArgs {
   std::string output;
   uint32_t max_layer = 0;
   bool no_normals = false;
-  uint64_t max_memory_mib = kDefaultMaxMemory >> 20;
+  uint64_t max_memory_mib = 0;  // --max-memory
 };
 
 void run_decode(const DecodeArgs& a) {
   require(a.output != a.input, "the output must not be the input");
-  gltf::Document doc = gltf::read_document(a.input);
-  require(container::is_compressed(doc), a.input + ": does not use " + std::string(container::kExtensionName));
   container::DecodeOptions o;
   o.max_layer = a.max_layer;
   o.normals = !a.no_normals;
   o.max_memory = a.max_memory_mib << 20;
-  gltf::Document out = container::decode_document(doc, o);
+  gltf::Document doc = gltf::read_document(a.input, o.max_memory);
+  require(container::is_compressed(doc), a.input + ": does not use " + std::string(container::kExtensionName));
+  gltf::Document out = container::decode_document(std::move(doc), o);
   gltf::write_document(out, a.output);
 }
 
@@ -40,10 +40,7 @@ void add_decode_command(CLI::App& app) {
   cmd->add_option("--max-layer", args->max_layer, "decode only layers 1..l: the coarser mesh sequence on its own connectivity")
       ->check(CLI::Range(1, 32));
   cmd->add_flag("--no-normals", args->no_normals, "do not regenerate NORMAL morph targets");
-  cmd->add_option("--max-memory", args->max_memory_mib,
-                  "refuse files whose decoding needs more than this many MiB (input, frames, output targets, decoder)")
-      ->check(CLI::Range(uint64_t(1), uint64_t(1) << 24))
-      ->default_val(kDefaultMaxMemory >> 20);
+  add_max_memory_option(*cmd, args->max_memory_mib, "decoded frames, output targets, decoder");
   cmd->callback([args] { run_guarded("decode", [&] { run_decode(*args); }); });
 }
 

@@ -30,6 +30,7 @@ struct EncodeArgs {
   bool dense_weights = false;
   bool verbose = false;
   bool json = false;
+  uint64_t max_memory_mib = 0;  // --max-memory
 };
 
 // The file plus the external buffers it references.
@@ -56,8 +57,9 @@ std::string fixed(double v, int digits) {
 void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   auto t0 = std::chrono::steady_clock::now();
   require(a.output != a.input, "the output must not be the input");
-  gltf::Document doc = gltf::read_document(a.input);
+  gltf::Document doc = gltf::read_document(a.input, a.max_memory_mib << 20);
   container::ContainerOptions o;
+  o.max_memory = a.max_memory_mib << 20;
   o.codec = a.codec.encode_options();
   if (cmd->count("--step") == 0) o.codec.step = 0;
   o.layers = a.codec.decompose_options();
@@ -135,6 +137,7 @@ void add_encode_command(CLI::App& app) {
   cmd->add_flag("--dense-weights", args->dense_weights, "keep a one-hot weights animation dense (default: sparse accessor)");
   cmd->add_flag("-v,--verbose", args->verbose, "progress and per-primitive details");
   cmd->add_flag("--json", args->json, "print the summary as one JSON object");
+  add_max_memory_option(*cmd, args->max_memory_mib, "the frames and the encoder's copies of them");
   cmd->callback([args, cmd] { run_guarded("encode", [&] { run_encode(*args, cmd); }); });
 }
 

@@ -20,11 +20,12 @@ struct ExportArgs {
   std::string output;
   std::string format = "obj";
   bool json = false;
+  uint64_t max_memory_mib = 0;  // --max-memory
 };
 
 void run_export(const ExportArgs& a) {
-  const gltf::Document document = gltf::read_document(a.input);
-  const std::vector<gltf::SequencePrimitive> primitives = gltf::extract_sequences(document);
+  const gltf::Document document = gltf::read_document(a.input, a.max_memory_mib << 20);
+  const std::vector<gltf::SequencePrimitive> primitives = gltf::extract_sequences(document, a.max_memory_mib << 20);
   require(!primitives.empty(), a.input + ": no mesh primitive with POSITION morph targets to export");
   for (const gltf::SequencePrimitive& p : primitives) {
     // One primitive: straight into the output directory; several: a subfolder each.
@@ -72,6 +73,7 @@ void add_export_command(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "output directory")->required();
   cmd->add_option("--format", args->format, "output format (obj)")->check(CLI::IsMember({"obj"}));
   cmd->add_flag("--json", args->json, "print one JSON object per primitive");
+  add_max_memory_option(*cmd, args->max_memory_mib, "the frames");
   cmd->callback([args] { run_guarded("export", [&] { run_export(*args); }); });
 }
 

@@ -17,6 +17,7 @@
 #include "common/error.h"
 #include "container/container.h"
 #include "gltf/gltf.h"
+#include "gltf/json_util.h"
 
 namespace strata::cli {
 namespace {
@@ -27,6 +28,7 @@ namespace fs = std::filesystem;
 struct InfoArgs {
   std::string file;
   bool json = false;
+  uint64_t max_memory_mib = 0;  // --max-memory
 };
 
 // Bytes of the bufferViews behind a set of accessors, each view counted once.
@@ -84,9 +86,9 @@ std::string human_bytes(uint64_t b) {
 }
 
 void run(const InfoArgs& args) {
-  gltf::Document doc = gltf::read_document(args.file);
+  gltf::Document doc = gltf::read_document(args.file, args.max_memory_mib << 20);
   // Compressed files: the sequences as decoded, plus the extension's own numbers.
-  std::vector<gltf::SequencePrimitive> sequences = container::read_sequences(doc);
+  std::vector<gltf::SequencePrimitive> sequences = container::read_sequences(doc, args.max_memory_mib << 20);
   std::map<std::pair<int, int>, container::CompressedInfo> compressed;
   for (auto& c : container::list_compressed(doc)) compressed[{c.mesh, c.primitive}] = c;
   std::map<std::pair<size_t, size_t>, gltf::Document::DracoPrimitive> draco;
@@ -116,19 +118,26 @@ void run(const InfoArgs& args) {
   file["sequences"] = sequences.size();
 
   std::vector<json> primitives;
+  const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
   for (size_t m = 0; m < meshes; ++m) {
     const json& mesh = doc.json["meshes"][m];
-    for (size_t p = 0; p < mesh["primitives"].size(); ++p) {
-      const json& prim = mesh["primitives"][p];
+    const json* prims = gltf::detail::member(mesh, "primitives");
+    for (size_t p = 0; prims && prims->is_array() && p < prims->size(); ++p) {
+      const json& prim = (*prims)[p];
+      const std::string where = args.file + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
       json out = {{"mesh", m}, {"primitive", p}, {"name", mesh.value("name", std::string())}};
-      out["mode"] = prim.value("mode", 4);
+      out["mode"] = gltf::detail::get_uint(prim, "mode", 4, where);
       std::set<int> index_acc, base_acc, target_acc, other_acc;
-      if (prim.contains("indices")) index_acc.insert(prim["indices"].get<int>());
-      for (const auto& [key, value] : prim["attributes"].items())
-        (key == "POSITION" ? base_acc : other_acc).insert(value.get<int>());
-      if (prim.contains("targets"))
-        for (const json& t : prim["targets"])
-          for (const auto& [key, value] : t.items()) target_acc.insert(value.get<int>());
+      auto add = [&](std::set<int>& set, const json& value, const std::string& what) {
+        set.insert(int(gltf::detail::index_value(value, accessors, where + what)));
+      };
+      if (const json* indices = gltf::detail::member(prim, "indices")) add(index_acc, *indices, ".indices");
+      if (const json* attributes = gltf::detail::member(prim, "attributes"))
+        for (const auto& [key, value] : attributes->items())
+          add(key == "POSITION" ? base_acc : other_acc, value, ".attributes." + key);
+      if (const json* targets = gltf::detail::member(prim, "targets"))
+        for (const json& t : *targets)
+          for (const auto& [key, value] : t.items()) add(target_acc, value, ".targets." + key);
       auto it = by_primitive.find({int(m), int(p)});
       if (it != by_primitive.end()) {
         const MeshSequence& s = it->second->sequence;
@@ -234,6 +243,7 @@ void add_info_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("info", "Show meshes, primitives, vertices, triangles, frames, duration and bytes per part");
   cmd->add_option("file", args->file, "glTF file (.glb or .gltf)")->required();
   cmd->add_flag("--json", args->json, "one JSON object per line: the file, then each primitive");
+  add_max_memory_option(*cmd, args->max_memory_mib, "decoded frames");
   cmd->callback([args] { run_guarded("info", [args] { run(*args); }); });
 }
 

@@ -1,6 +1,7 @@
 // strata: command-line tool for compressing animated meshes in glTF.
 #include <iostream>
 
+#include "codec/codec.h"
 #include "command.h"
 #include "common/error.h"
 
@@ -17,6 +18,13 @@ int run_guarded(const std::string& command, const std::function<void()>& body) {
     g_exit_code = 1;
     return 1;
   }
+}
+
+void add_max_memory_option(CLI::App& cmd, uint64_t& mib, const std::string& work) {
+  mib = kDefaultMaxMemory >> 20;
+  cmd.add_option("--max-memory", mib, "refuse files that need more than this many MiB (reading, buffers, " + work + ")")
+      ->check(CLI::Range(uint64_t(1), uint64_t(1) << 24))
+      ->default_val(kDefaultMaxMemory >> 20);
 }
 
 }  // namespace strata::cli
