@@ -12,6 +12,7 @@
 
 #include "../determinism/tool_runner.h"
 #include "allocation_limit.h"
+#include "error_of.h"
 #include "codec/codec.h"
 #include "common/error.h"
 #include "container/container.h"
@@ -60,15 +61,6 @@ Stream small_stream(MeshSequence* sequence, Layers* layers) {
   EncodeOptions o;
   o.group_size = 4;
   return encode_sequence(*sequence, *layers, o);
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 
 #include "../determinism/tool_runner.h"
 #include "allocation_limit.h"
+#include "error_of.h"
 #include "common/error.h"
 #include "container/container.h"
 #include "gltf/document.h"
@@ -74,15 +75,6 @@ Limited run_cli(const std::string& args, uint64_t mib) {
   l.run = strata_test::run("ulimit -v " + std::to_string(mib << 10) + "; " + cli + " " + args);
   l.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return l;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 // cloth.glb compressed, as read back (the reader's document, Draco decoded) and as bytes.
