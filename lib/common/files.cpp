@@ -91,7 +91,7 @@ SourceFile source_file(const std::string& path) {
 }
 
 std::vector<uint8_t> read_regular_file(const std::string& path, const std::string& what, SourceFile* source,
-                                       bool no_follow) {
+                                       bool no_follow, uint64_t max_bytes) {
   // "what: path: problem", or "path: problem" when what is the path itself.
   const std::string prefix = what == path ? path + ": " : what + ": " + path + ": ";
   const int flags = O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY | (no_follow ? O_NOFOLLOW : 0);
@@ -105,6 +105,9 @@ std::vector<uint8_t> read_regular_file(const std::string& path, const std::strin
   require(::fstat(fd, &st) == 0, prefix + "cannot examine: " + errno_text());
   require(!S_ISDIR(st.st_mode), prefix + "is a directory");
   require(S_ISREG(st.st_mode), prefix + "is not a regular file (a FIFO, device or socket)");
+  require(uint64_t(st.st_size) <= max_bytes, prefix + std::to_string(st.st_size) +
+                                                 " bytes is more than the memory cap leaves (" + std::to_string(max_bytes) +
+                                                 " bytes; a larger cap: --max-memory / max_memory)");
   // The size is that of a regular file; a file that shrinks while read is cut where it ends.
   std::vector<uint8_t> data(size_t(st.st_size));
   size_t done = 0;

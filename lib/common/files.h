@@ -57,8 +57,9 @@ SourceFile source_file(const std::string& path);
 // hangs) and examined once open: "PATH: is a directory" or "PATH: is not a regular file (a FIFO,
 // device or socket)" otherwise. `what` starts every message. `source` (if given) receives what
 // was read. `no_follow` refuses a symlink as the last component (for paths already resolved).
+// A file larger than `max_bytes` is refused before anything is allocated (a memory cap's rest).
 std::vector<uint8_t> read_regular_file(const std::string& path, const std::string& what, SourceFile* source = nullptr,
-                                       bool no_follow = false);
+                                       bool no_follow = false, uint64_t max_bytes = UINT64_MAX);
 
 // Throws Error, naming both paths, when `output` is one of `sources` (by identity).
 void require_not_source(const std::string& output, const std::vector<SourceFile>& sources);

@@ -16,8 +16,9 @@ void check_buffer_views(const Document& document);
 // removes the extension from the document.
 void decode_meshopt(Document& document);
 
-// draco.cpp: replaces every KHR_draco_mesh_compression primitive by plain accessors.
-void decode_draco(Document& document);
+// draco.cpp: replaces every KHR_draco_mesh_compression primitive by plain accessors, taking the
+// decoded data's bytes from the budget before each primitive's data is made.
+void decode_draco(Document& document, MemoryBudget& budget);
 
 // base64.cpp
 std::vector<uint8_t> base64_decode(const std::string& text, size_t begin, const std::string& what);
@@ -41,6 +42,7 @@ std::string relative_uri_path(const std::string& uri, const std::string& what);
 std::string local_file(const std::string& base_dir, const std::string& uri, const std::string& what);
 
 // Reads the regular file an external URI names (local_file) and records it in doc.sources.
-std::vector<uint8_t> read_external(Document& doc, const std::string& uri, const std::string& what);
+std::vector<uint8_t> read_external(Document& doc, const std::string& uri, const std::string& what,
+                                   uint64_t max_bytes = UINT64_MAX);
 
 }  // namespace strata::gltf::detail

@@ -67,7 +67,10 @@ size_t remove_unreferenced_accessors(Document& doc, const std::vector<bool>& rem
 }
 
 size_t prune_unused_accessors(Document& output, const json& input) {
-  const std::vector<size_t> input_references = accessor_reference_counts(input);
+  return prune_unused_accessors(output, accessor_reference_counts(input));
+}
+
+size_t prune_unused_accessors(Document& output, const std::vector<size_t>& input_references) {
   std::vector<bool> removable(accessor_count(output.json), true);
   for (size_t i = 0; i < input_references.size() && i < removable.size(); ++i) removable[i] = input_references[i] > 0;
   return remove_unreferenced_accessors(output, removable);

@@ -29,5 +29,7 @@ size_t remove_unreferenced_accessors(Document& document, const std::vector<bool>
 // so they stay as the input had them). For documents edited by appending accessors only (encode,
 // decode): output's first accessors are input's, in the same order. Returns how many were removed.
 size_t prune_unused_accessors(Document& output, const nlohmann::json& input);
+// The same with accessor_reference_counts(input) taken earlier (for a document edited in place).
+size_t prune_unused_accessors(Document& output, const std::vector<size_t>& input_references);
 
 }  // namespace strata::gltf

@@ -285,15 +285,18 @@ TEST_F(SlowWrite, SigtermWhileWritingLeavesNoTemporary) {
     }
     if (WIFSIGNALED(status)) {
       EXPECT_EQ(WTERMSIG(status), SIGTERM);
-      EXPECT_FALSE(fs::exists(path("out/c.glb")));
       for (const auto& entry : fs::directory_iterator(path("out")))
         EXPECT_EQ(entry.path().filename().string().find("strata-tmp"), std::string::npos) << entry.path();
-      return;
+      if (!fs::exists(path("out/c.glb"))) return;
+      // On a loaded machine the signal can land after the rename: then the output is complete.
+      EXPECT_NO_THROW(strata::gltf::read_document(path("out/c.glb")));
+      fs::remove(path("out/c.glb"));
+      continue;
     }
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "strata encode failed";
     fs::remove(path("out/c.glb"));  // it finished writing before the signal arrived: again
   }
-  GTEST_SKIP() << "strata finished writing before SIGTERM arrived, 5 times";
+  GTEST_SKIP() << "strata finished writing before SIGTERM arrived, 5 times";  // no temporary was left either
 }
 
 // issue 18: two processes writing one output. The first is stopped (SIGSTOP) the moment its

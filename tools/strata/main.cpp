@@ -2,6 +2,7 @@
 #include <csignal>
 #include <iostream>
 
+#include "codec/codec.h"
 #include "command.h"
 #include "common/error.h"
 #include "common/files.h"
@@ -38,6 +39,13 @@ void install_signal_cleanup() {
 }
 
 }  // namespace
+void add_max_memory_option(CLI::App& cmd, uint64_t& mib, const std::string& work) {
+  mib = kDefaultMaxMemory >> 20;
+  cmd.add_option("--max-memory", mib, "refuse files that need more than this many MiB (reading, buffers, " + work + ")")
+      ->check(CLI::Range(uint64_t(1), uint64_t(1) << 24))
+      ->default_val(kDefaultMaxMemory >> 20);
+}
+
 }  // namespace strata::cli
 
 int main(int argc, char** argv) {
