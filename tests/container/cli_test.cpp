@@ -131,4 +131,17 @@ TEST_F(ContainerCli, DecodeDoesNotEmbedFilesOutsideTheInputFolder) {
   }
 }
 
+// --max-layer beyond the file's layers is refused with the layer count, instead of decoding
+// every layer as if it had been asked for.
+TEST_F(ContainerCli, DecodeRefusesMaxLayerBeyondTheFilesLayers) {
+  ASSERT_EQ(run("encode " + kSample + " -o " + path("c.glb") + " --layers 3").code, 0);
+  Result r = run("decode " + path("c.glb") + " -o " + path("d.glb") + " --max-layer 20");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--max-layer 20"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("3 layers"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(path("d.glb")));
+  EXPECT_EQ(run("decode " + path("c.glb") + " -o " + path("d.glb") + " --max-layer 3").code, 0);
+}
+
 }  // namespace

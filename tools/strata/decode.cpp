@@ -1,6 +1,8 @@
 // strata decode IN -o OUT: a STRATA_morph_compression file back to standard glTF with float
 // morph targets (and regenerated NORMAL targets), optionally only layers 1..l.
+#include <algorithm>
 #include <iostream>
+#include <vector>
 
 #include "command.h"
 #include "common/error.h"
@@ -18,10 +20,28 @@ struct DecodeArgs {
   uint64_t max_memory_mib = kDefaultMaxMemory >> 20;
 };
 
+// --max-layer above every primitive's layer count would decode the whole file as if it had been
+// asked for: refused, naming the file's layer count. A primitive with fewer layers than a
+// --max-layer that fits another one decodes all of its layers.
+void require_max_layer_fits(const DecodeArgs& a, const std::vector<container::CompressedInfo>& primitives) {
+  if (a.max_layer == 0) return;
+  uint32_t fewest = ~0u, most = 0;
+  for (const auto& p : primitives) {
+    fewest = std::min(fewest, p.header.layer_count);
+    most = std::max(most, p.header.layer_count);
+  }
+  const std::string counts =
+      fewest == most ? std::to_string(most) + " layers" : std::to_string(fewest) + " to " + std::to_string(most) + " layers per primitive";
+  require(a.max_layer <= most, "--max-layer " + std::to_string(a.max_layer) + ": " + a.input + " has " + counts +
+                                   " (use 1.." + std::to_string(most) + ")");
+}
+
 void run_decode(const DecodeArgs& a) {
   require(a.output != a.input, "the output must not be the input");
   gltf::Document doc = gltf::read_document(a.input);
   require(container::is_compressed(doc), a.input + ": does not use " + std::string(container::kExtensionName));
+  const std::vector<container::CompressedInfo> primitives = container::list_compressed(doc);
+  require_max_layer_fits(a, primitives);
   container::DecodeOptions o;
   o.max_layer = a.max_layer;
   o.normals = !a.no_normals;
