@@ -144,4 +144,31 @@ TEST_F(ContainerCli, DecodeRefusesMaxLayerBeyondTheFilesLayers) {
   EXPECT_EQ(run("decode " + path("c.glb") + " -o " + path("d.glb") + " --max-layer 3").code, 0);
 }
 
+// A file strata compressed: layers and export decode it in memory and run on the decoded
+// animation; bench, which measures the codec against the original, refuses and says to decode it.
+TEST_F(ContainerCli, CommandsOnACompressedFile) {
+  ASSERT_EQ(run("encode " + kSample + " -o " + path("c.glb") + " --layers 3").code, 0);
+  Result plain = run("layers --json " + kSample), compressed = run("layers --json " + path("c.glb") + " --layers 3");
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  ASSERT_EQ(compressed.code, 0) << compressed.err;
+  const nlohmann::json p = nlohmann::json::parse(plain.out.substr(0, plain.out.find('\n')));
+  const nlohmann::json c = nlohmann::json::parse(compressed.out.substr(0, compressed.out.find('\n')));
+  EXPECT_EQ(c["vertex_count"], p["vertex_count"]);
+  EXPECT_EQ(c["layer_count"], 3);
+  Result lod = run("layers " + path("c.glb") + " --layers 3 --lod 2 -o " + path("lod.glb"));
+  EXPECT_EQ(lod.code, 0) << lod.err;
+
+  Result e = run("export --json " + path("c.glb") + " -o " + path("frames"));
+  ASSERT_EQ(e.code, 0) << e.err;
+  const nlohmann::json ej = nlohmann::json::parse(e.out);
+  EXPECT_EQ(ej["vertices"], p["vertex_count"]);
+  EXPECT_GT(ej["frames"].get<int>(), 1);
+  EXPECT_TRUE(fs::exists(path("frames/frame_0000.obj")));
+
+  Result b = run("bench " + path("c.glb"));
+  EXPECT_NE(b.code, 0);
+  EXPECT_NE(b.err.find("strata decode"), std::string::npos) << b.err;
+  EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << b.err;
+}
+
 }  // namespace

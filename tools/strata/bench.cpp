@@ -9,6 +9,7 @@
 #include "codec/codec.h"
 #include "codec_options.h"
 #include "command.h"
+#include "container/container.h"
 #include "gltf/document.h"
 #include "gltf/sequence.h"
 #include "metrics/metrics.h"
@@ -38,6 +39,11 @@ double thread_cpu_seconds() {
 
 void run_bench(const BenchArgs& a) {
   gltf::Document doc = gltf::read_document(a.input);
+  // Its rate and error would be of a second lossy pass, against an already decoded animation.
+  require(!container::is_compressed(doc),
+          a.input + ": already uses " + std::string(container::kExtensionName) +
+              "; bench measures the codec against an original animation: run it on the uncompressed file, "
+              "or `strata decode` this one first to bench its decoded animation");
   std::vector<gltf::SequencePrimitive> prims = gltf::extract_sequences(doc);
   require(!prims.empty(), a.input + ": no primitive with POSITION morph targets");
   for (const auto& p : prims) {

@@ -8,6 +8,7 @@
 
 #include "command.h"
 #include "common/error.h"
+#include "container/container.h"
 #include "gltf/document.h"
 #include "gltf/sequence.h"
 #include "io/io.h"
@@ -24,7 +25,8 @@ struct ExportArgs {
 
 void run_export(const ExportArgs& a) {
   const gltf::Document document = gltf::read_document(a.input);
-  const std::vector<gltf::SequencePrimitive> primitives = gltf::extract_sequences(document);
+  // A file strata compressed is decoded in memory: the frames it shows.
+  const std::vector<gltf::SequencePrimitive> primitives = container::read_sequences(document);
   require(!primitives.empty(), a.input + ": no mesh primitive with POSITION morph targets to export");
   for (const gltf::SequencePrimitive& p : primitives) {
     // One primitive: straight into the output directory; several: a subfolder each.

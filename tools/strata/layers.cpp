@@ -15,6 +15,7 @@
 
 #include "command.h"
 #include "common/error.h"
+#include "container/container.h"
 #include "gltf/gltf.h"
 #include "layers/layers.h"
 
@@ -135,7 +136,8 @@ void report_json(const gltf::SequencePrimitive& p, size_t index, const Layers& l
 void run(const LayersArgs& args) {
   const int layer_count = parse_layer_count(args.layers);
   gltf::Document doc = gltf::read_document(args.file);
-  std::vector<gltf::SequencePrimitive> sequences = gltf::extract_sequences(doc);
+  // A file strata compressed is decoded in memory: the decomposition of what it shows.
+  std::vector<gltf::SequencePrimitive> sequences = container::read_sequences(doc);
   require(!sequences.empty(), args.file + ": no triangle primitive with POSITION morph targets");
 
   if (args.lod > 0 || !args.output.empty()) {
