@@ -87,6 +87,13 @@ struct EncodeResult {
 // more than 3x as many vertices as triangles, ...). Needs no file system.
 EncodeResult encode_document(const gltf::Document& document, const ContainerOptions& options);
 
+// The search options.target_kg makes encode_document run, on one sequence and its layers: the
+// codec options (options.codec with EncodeOptions::step set) of the coarsest step found whose KG
+// is at most options.target_kg. `runs` gets the encoder runs; progress is reported under `label`.
+// Throws Error when no step reaches the target. For strata bench.
+EncodeOptions search_target_kg(const MeshSequence& sequence, const Layers& layers, const ContainerOptions& options,
+                               const std::string& label, int* runs);
+
 struct DecodeOptions {
   uint32_t max_layer = 0;  // 0: all layers; else layers 1..max_layer (coarser mesh, own connectivity)
   bool normals = true;     // regenerate NORMAL targets (when the primitive has a NORMAL attribute)

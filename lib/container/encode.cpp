@@ -35,6 +35,7 @@ std::vector<float> viewer_frames(const std::vector<float>& decoded, size_t value
 }
 
 struct Encoded {
+  EncodeOptions options;  // what the stream was coded with (the searched step among them)
   Stream stream;
   std::vector<float> decoded;  // all frames as the stream decodes them
   ErrorMetrics metrics;        // of what a viewer shows (base + delta) against the original
@@ -42,6 +43,7 @@ struct Encoded {
 
 Encoded run_codec(const MeshSequence& s, const Layers& layers, const EncodeOptions& o) {
   Encoded e;
+  e.options = o;
   e.stream = encode_sequence(s, layers, o);
   // Our own stream of a sequence already in memory: no cap beyond the machine's.
   e.decoded = decode_sequence(e.stream, layers, e.stream.header.layer_count, std::numeric_limits<uint64_t>::max());
@@ -388,6 +390,11 @@ bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vect
 }
 
 }  // namespace
+
+EncodeOptions search_target_kg(const MeshSequence& sequence, const Layers& layers, const ContainerOptions& options,
+                               const std::string& label, int* runs) {
+  return search_step(sequence, layers, options, label, runs).options;
+}
 
 EncodeResult encode_document(const gltf::Document& input, const ContainerOptions& options) {
   require(!is_compressed(input), input.name + ": already uses " + std::string(kExtensionName));

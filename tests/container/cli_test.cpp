@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -169,6 +171,59 @@ TEST_F(ContainerCli, CommandsOnACompressedFile) {
   EXPECT_NE(b.code, 0);
   EXPECT_NE(b.err.find("strata decode"), std::string::npos) << b.err;
   EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << b.err;
+}
+
+// "--order TEXT:{lopc,lbpc,hier}=hier" -> {"--order", "hier"}: every option of a --help that
+// takes a value, with the default it shows ("" when it shows none).
+std::map<std::string, std::string> help_defaults(const std::string& help) {
+  static const std::regex option(R"(^  (-[^ ]+) ((INT|UINT|FLOAT|TEXT)[^ ]*( in \[[^\]]*\])?[^ ]*))");
+  std::map<std::string, std::string> defaults;
+  std::istringstream lines(help);
+  std::smatch m;
+  for (std::string line; std::getline(lines, line);) {
+    if (!std::regex_search(line, m, option)) continue;
+    const std::string type = m[2];
+    const size_t eq = type.rfind('=');
+    defaults[m[1]] = eq == std::string::npos ? "" : type.substr(eq + 1);
+  }
+  return defaults;
+}
+
+// --help shows the default of every option that takes a value (but required ones and -o of
+// layers, which has none); bench runs the codec with encode's defaults and takes --error like
+// encode (the same step search: same step and KG on this file).
+TEST_F(ContainerCli, HelpShowsDefaultsAndBenchRunsEncodesDefaults) {
+  std::map<std::string, std::map<std::string, std::string>> defaults;
+  for (const std::string command : {"encode", "decode", "bench", "layers", "export", "import", "info", "compare"}) {
+    Result r = run(command + " --help");
+    ASSERT_EQ(r.code, 0) << command;
+    defaults[command] = help_defaults(r.out);
+    for (const auto& [name, value] : defaults[command]) {
+      if (name == "-o,--output") continue;  // required, or (layers) no default
+      EXPECT_FALSE(value.empty()) << command << " " << name << "\n" << r.out;
+    }
+  }
+  for (const auto& [name, value] : defaults["bench"]) {
+    if (defaults["encode"].count(name)) {
+      EXPECT_EQ(value, defaults["encode"][name]) << name;
+    }
+  }
+  EXPECT_EQ(defaults["encode"]["-q,--bits"], "12");
+  EXPECT_EQ(defaults["bench"]["--order"], "hier");
+
+  Result b = run("bench --json --repeat 1 " + kSample);
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(nlohmann::json::parse(b.out)["order"], "hier");
+  Result e = run("encode --json --error 0.05 " + kSample + " -o " + path("c.glb"));
+  ASSERT_EQ(e.code, 0) << e.err;
+  b = run("bench --json --repeat 1 --error 0.05 " + kSample);
+  ASSERT_EQ(b.code, 0) << b.err;
+  const nlohmann::json bench = nlohmann::json::parse(b.out), encode = nlohmann::json::parse(e.out)["primitives"][0];
+  EXPECT_LE(bench["kg"].get<double>(), 0.05);
+  EXPECT_GT(bench["kg"].get<double>(), 0.04);
+  EXPECT_GT(bench["search_runs"].get<int>(), 0);
+  EXPECT_EQ(bench["step"], encode["step"]);
+  EXPECT_NE(run("bench --error 0.05 -q 10 " + kSample).code, 0);
 }
 
 }  // namespace

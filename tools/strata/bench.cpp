@@ -53,6 +53,14 @@ void run_bench(const BenchArgs& a) {
     Layers layers = decompose(s.indices.data(), s.indices.size(), s.vertex_count, a.codec.decompose_options());
     const double t_layers = seconds_since(t0);
     EncodeOptions eo = a.codec.encode_options();
+    int search_runs = 0;
+    if (a.codec.target_kg > 0) {  // the step encode --error would search, on this sequence
+      container::ContainerOptions search;
+      search.codec = eo;
+      search.target_kg = a.codec.target_kg;
+      const std::string label = "mesh " + std::to_string(p.mesh) + " primitive " + std::to_string(p.primitive);
+      eo = container::search_target_kg(s, layers, search, label, &search_runs);
+    }
     eo.threads = 1;
     Stream stream;
     double t_encode = 1e30, t_decode = 1e30, cpu_encode = 1e30, cpu_decode = 1e30;
@@ -99,6 +107,8 @@ void run_bench(const BenchArgs& a) {
     j["group_size"] = eo.group_size;
     j["predictor"] = a.codec.predictor;
     j["step"] = stream.header.step;
+    j["target_kg"] = a.codec.target_kg > 0 ? nlohmann::json(a.codec.target_kg) : nlohmann::json();
+    j["search_runs"] = search_runs;
     j["stream_bytes"] = bytes.size();
     j["bpvf"] = bpvf(uint64_t(bytes.size()) * 8, s.vertex_count, s.frame_count());
     j["kg"] = e.kg;

@@ -14,16 +14,17 @@ struct CodecFlags {
   int bits = 12;
   double step = 0;
   std::string layers = "auto";
-  std::string order = "lopc";
+  std::string order = "hier";  // encode and bench alike
   uint32_t gop = 16;
   uint32_t keyframe = 0;
   std::string predictor = "auto";
   int threads = 1;
   double rdo = EncodeOptions{}.rdo_lambda;
+  double target_kg = 0;  // --error: search the step (container::search_target_kg) instead of --bits/--step
 
   void add_to(CLI::App& cmd) {
     cmd.add_option("-q,--bits", bits, "quantization: step = frame-0 bounding-box diagonal / 2^BITS")->check(CLI::Range(1, 30));
-    cmd.add_option("--step", step, "absolute quantization step (overrides --bits)")->check(CLI::PositiveNumber);
+    cmd.add_option("--step", step, "absolute quantization step (overrides --bits; 0: from --bits)")->check(CLI::PositiveNumber);
     cmd.add_option("--layers", layers, "number of spatial layers, or auto");
     cmd.add_option("--order", order, "frame order: lopc (I P P ...), lbpc (paper's bi-directional), hier (hierarchical B)")
         ->check(CLI::IsMember({"lopc", "lbpc", "hier"}));
@@ -34,6 +35,12 @@ struct CodecFlags {
     cmd.add_option("--rdo", rdo, "rate-distortion optimised quantization strength (0: plain rounding); the error bound holds either way")
         ->check(CLI::Range(0.0, 100.0));
     cmd.add_option("--threads", threads, "encoder threads (segments between key frames run in parallel)")->check(CLI::Range(1, 256));
+    cmd.add_option("--error", target_kg,
+                   "target KG error (percent): the coarsest step whose KG on every compressed primitive is at most this "
+                   "(0: none, --bits/--step decide)")
+        ->check(CLI::PositiveNumber)
+        ->excludes(cmd.get_option("--step"))
+        ->excludes(cmd.get_option("--bits"));
   }
 
   EncodeOptions encode_options() const {

@@ -57,7 +57,7 @@ void add_decode_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("decode", "Decode a STRATA_morph_compression file into standard glTF (float morph targets)");
   cmd->add_option("input", args->input, "compressed .glb or .gltf")->required();
   cmd->add_option("-o,--output", args->output, "output .glb or .gltf")->required();
-  cmd->add_option("--max-layer", args->max_layer, "decode only layers 1..l: the coarser mesh sequence on its own connectivity")
+  cmd->add_option("--max-layer", args->max_layer, "decode only layers 1..l: the coarser mesh sequence on its own connectivity (0: all layers)")
       ->check(CLI::Range(1, 32));
   cmd->add_flag("--no-normals", args->no_normals, "do not regenerate NORMAL morph targets");
   cmd->add_option("--max-memory", args->max_memory_mib,

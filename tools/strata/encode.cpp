@@ -26,7 +26,6 @@ struct EncodeArgs {
   std::string input;
   std::string output;
   CodecFlags codec;
-  double error = 0;
   bool keep_static = false;
   bool sequential = false;
   bool dense_weights = false;
@@ -57,7 +56,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   o.codec = a.codec.encode_options();
   if (cmd->count("--step") == 0) o.codec.step = 0;
   o.layers = a.codec.decompose_options();
-  o.target_kg = a.error;
+  o.target_kg = a.codec.target_kg;
   o.compress_static = !a.keep_static;
   o.edgebreaker = !a.sequential;
   o.compact_weights = !a.dense_weights;
@@ -148,13 +147,7 @@ void add_encode_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("encode", "Compress the morph-target animations of a glTF file (STRATA_morph_compression)");
   cmd->add_option("input", args->input, "input .glb or .gltf")->required();
   cmd->add_option("-o,--output", args->output, "output .glb or .gltf")->required();
-  args->codec.order = "hier";
   args->codec.add_to(*cmd);
-  auto* error = cmd->add_option("--error", args->error,
-                                "target KG error (percent): the coarsest step whose KG on every compressed primitive is at most this")
-                    ->check(CLI::PositiveNumber);
-  error->excludes(cmd->get_option("--step"));
-  error->excludes(cmd->get_option("--bits"));
   cmd->add_flag("--sequential", args->sequential,
                 "code connectivity with Draco's sequential encoding only (default: edgebreaker + vertex map where exact and smaller)");
   cmd->add_flag("--keep-static", args->keep_static, "leave primitives without morph targets uncompressed (default: KHR_draco, lossy: POSITION quantized within the animated primitives' error bound or the --bits/--step rule)");

@@ -168,11 +168,11 @@ void add_layers_command(CLI::App& app) {
   auto args = std::make_shared<LayersArgs>();
   auto* cmd = app.add_subcommand("layers", "Show the layer decomposition of every animated primitive, or write one LOD");
   cmd->add_option("file", args->file, "glTF file (.glb or .gltf)")->required();
-  cmd->add_option("--layers", args->layers, "number of layers (1..255) or 'auto'")->capture_default_str();
+  cmd->add_option("--layers", args->layers, "number of layers (1..255) or 'auto'");
   cmd->add_flag("--json", args->json, "one JSON object per line per primitive, with layer_of_vertex and lod_triangles");
-  cmd->add_option("--lod", args->lod, "write the sequence reduced to layers 1..LOD (needs -o)");
+  cmd->add_option("--lod", args->lod, "write the sequence reduced to layers 1..LOD (needs -o; 0: none)");
   cmd->add_option("-o,--output", args->output, "output .glb/.gltf for --lod");
-  cmd->add_option("--primitive", args->primitive, "which animated primitive --lod writes (0-based, default 0)");
+  cmd->add_option("--primitive", args->primitive, "which animated primitive --lod writes (0-based)");
   cmd->callback([args] { run_guarded("layers", [args] { run(*args); }); });
 }
 

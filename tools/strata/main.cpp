@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   CLI::App app{"strata: layered predictive compression of animated meshes in glTF"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "strata 0.1.0");
+  // --help shows every option's default (subcommands copy these option defaults when created).
+  app.option_defaults()->always_capture_default();
   add_import_command(app);
   add_export_command(app);
   add_info_command(app);
