@@ -226,4 +226,36 @@ TEST_F(ContainerCli, HelpShowsDefaultsAndBenchRunsEncodesDefaults) {
   EXPECT_NE(run("bench --error 0.05 -q 10 " + kSample).code, 0);
 }
 
+// decode says what it wrote: one line (input -> output, bytes of every file, vertices, frames,
+// layers decoded, seconds), one JSON object with --json, a line per primitive with -v.
+TEST_F(ContainerCli, DecodePrintsASummary) {
+  ASSERT_EQ(run("encode " + kSample + " -o " + path("c.glb") + " --layers 3").code, 0);
+  Result d = run("decode " + path("c.glb") + " -o " + path("d.gltf") + " --max-layer 2");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_EQ(std::count(d.out.begin(), d.out.end(), '\n'), 1) << d.out;
+  EXPECT_NE(d.out.find(path("c.glb") + " -> " + path("d.gltf") + " + d.bin: "), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find(std::to_string(fs::file_size(path("d.gltf")) + fs::file_size(path("d.bin"))) + " bytes"),
+            std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("40 frames"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("layers 1..2 of 3"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find(" s\n"), std::string::npos) << d.out;
+
+  Result j = run("decode --json " + path("c.glb") + " -o " + path("e.glb"));
+  ASSERT_EQ(j.code, 0) << j.err;
+  const nlohmann::json s = nlohmann::json::parse(j.out);
+  EXPECT_EQ(s["output_files"], nlohmann::json::array({path("e.glb")}));
+  EXPECT_EQ(s["output_bytes"].get<uint64_t>(), fs::file_size(path("e.glb")));
+  EXPECT_EQ(s["input_bytes"].get<uint64_t>(), fs::file_size(path("c.glb")));
+  EXPECT_EQ(s["vertices"], 495);
+  EXPECT_EQ(s["frames"], 40);
+  EXPECT_EQ(s["primitives"][0]["layers"], 3);
+  EXPECT_EQ(s["primitives"][0]["layers_decoded"], 3);
+  EXPECT_GE(s["seconds"].get<double>(), 0);
+
+  Result v = run("decode -v " + path("c.glb") + " -o " + path("f.glb") + " --max-layer 1");
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_NE(v.out.find("mesh 0 primitive 0: "), std::string::npos) << v.out;
+  EXPECT_EQ(std::count(v.out.begin(), v.out.end(), '\n'), 2) << v.out;
+}
+
 }  // namespace

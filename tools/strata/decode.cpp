@@ -1,13 +1,18 @@
 // strata decode IN -o OUT: a STRATA_morph_compression file back to standard glTF with float
-// morph targets (and regenerated NORMAL targets), optionally only layers 1..l.
+// morph targets (and regenerated NORMAL targets), optionally only layers 1..l, and one summary
+// line (or one JSON object with --json).
 #include <algorithm>
+#include <chrono>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "command.h"
 #include "common/error.h"
 #include "container/container.h"
 #include "gltf/document.h"
+#include "gltf/stored.h"
+#include "summary.h"
 
 namespace strata::cli {
 namespace {
@@ -18,6 +23,9 @@ struct DecodeArgs {
   uint32_t max_layer = 0;
   bool no_normals = false;
   uint64_t max_memory_mib = kDefaultMaxMemory >> 20;
+  bool verbose = false;
+  bool json = false;
+  std::chrono::steady_clock::time_point started;  // when the command began: the summary's seconds
 };
 
 // --max-layer above every primitive's layer count would decode the whole file as if it had been
@@ -36,6 +44,65 @@ void require_max_layer_fits(const DecodeArgs& a, const std::vector<container::Co
                                    " (use 1.." + std::to_string(most) + ")");
 }
 
+// One primitive as --max-layer decodes it.
+struct DecodedPrimitive {
+  const container::CompressedInfo& info;
+  uint32_t layers;    // decoded: 1..layers of info.header.layer_count
+  uint64_t vertices;  // those layers' vertices
+};
+
+DecodedPrimitive decoded(const container::CompressedInfo& info, uint32_t max_layer) {
+  const StreamHeader& h = info.header;
+  DecodedPrimitive d{info, max_layer == 0 ? h.layer_count : std::min(max_layer, h.layer_count), 0};
+  for (uint32_t l = 0; l < d.layers; ++l) d.vertices += h.layer_vertex_counts[l];
+  return d;
+}
+
+void print_summary(const DecodeArgs& a, const std::vector<container::CompressedInfo>& primitives) {
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - a.started).count();
+  const gltf::StoredFiles in_files = gltf::stored_files(a.input), out_files = gltf::stored_files(a.output);
+  std::vector<DecodedPrimitive> prims;
+  uint64_t vertices = 0;
+  uint32_t frames = 0;
+  for (const auto& info : primitives) {
+    prims.push_back(decoded(info, a.max_layer));
+    vertices += prims.back().vertices;
+    frames = std::max(frames, info.header.frame_count);
+  }
+  if (a.json) {
+    nlohmann::json j = {{"input", a.input}, {"output", a.output}, {"input_files", in_files.files},
+                        {"output_files", out_files.files}, {"input_bytes", in_files.bytes}, {"output_bytes", out_files.bytes},
+                        {"vertices", vertices}, {"frames", frames}, {"seconds", seconds}};
+    j["max_layer"] = a.max_layer > 0 ? nlohmann::json(a.max_layer) : nlohmann::json();  // all layers: null
+    j["primitives"] = nlohmann::json::array();
+    for (const DecodedPrimitive& p : prims)
+      j["primitives"].push_back({{"mesh", p.info.mesh}, {"primitive", p.info.primitive}, {"vertices", p.vertices},
+                                 {"all_vertices", p.info.header.vertex_count}, {"frames", p.info.header.frame_count},
+                                 {"layers", p.info.header.layer_count}, {"layers_decoded", p.layers},
+                                 {"step", p.info.header.step}, {"error_bound", p.info.header.error_bound}});
+    std::cout << j.dump() << "\n";
+    return;
+  }
+  if (a.verbose)
+    for (const DecodedPrimitive& p : prims) {
+      const StreamHeader& h = p.info.header;
+      std::cout << "  mesh " << p.info.mesh << " primitive " << p.info.primitive << ": " << p.vertices << " of "
+                << h.vertex_count << " vertices, " << h.frame_count << " frames, layers 1.." << p.layers << " of "
+                << h.layer_count << ", step " << h.step << ", error bound of all layers " << h.error_bound << "\n";
+    }
+  // "layers 1..2 of 3" when every primitive decoded alike.
+  bool alike = true;
+  for (const DecodedPrimitive& p : prims)
+    alike = alike && p.layers == prims[0].layers && p.info.header.layer_count == prims[0].info.header.layer_count;
+  const std::string layers = prims.empty() ? "no layers"
+                             : alike ? "layers 1.." + std::to_string(prims[0].layers) + " of " +
+                                           std::to_string(prims[0].info.header.layer_count)
+                                     : "layers per primitive differ (-v)";
+  std::cout << file_list(in_files) << " -> " << file_list(out_files) << ": " << in_files.bytes << " -> " << out_files.bytes
+            << " bytes, " << vertices << " vertices, " << frames << " frames, " << layers << ", " << fixed(seconds, 2)
+            << " s\n";
+}
+
 void run_decode(const DecodeArgs& a) {
   require(a.output != a.input, "the output must not be the input");
   gltf::Document doc = gltf::read_document(a.input);
@@ -48,6 +115,7 @@ void run_decode(const DecodeArgs& a) {
   o.max_memory = a.max_memory_mib << 20;
   gltf::Document out = container::decode_document(doc, o);
   gltf::write_document(out, a.output);
+  print_summary(a, primitives);
 }
 
 }  // namespace
@@ -64,7 +132,12 @@ void add_decode_command(CLI::App& app) {
                   "refuse files whose decoding needs more than this many MiB (input, frames, output targets, decoder)")
       ->check(CLI::Range(uint64_t(1), uint64_t(1) << 24))
       ->default_val(kDefaultMaxMemory >> 20);
-  cmd->callback([args] { run_guarded("decode", [&] { run_decode(*args); }); });
+  cmd->add_flag("-v,--verbose", args->verbose, "per-primitive details");
+  cmd->add_flag("--json", args->json, "print the summary as one JSON object");
+  cmd->callback([args] {
+    args->started = std::chrono::steady_clock::now();
+    run_guarded("decode", [&] { run_decode(*args); });
+  });
 }
 
 }  // namespace strata::cli

@@ -17,6 +17,7 @@
 #include "container/container.h"
 #include "gltf/document.h"
 #include "gltf/stored.h"
+#include "summary.h"
 
 namespace strata::cli {
 namespace {
@@ -32,21 +33,6 @@ struct EncodeArgs {
   bool verbose = false;
   bool json = false;
 };
-
-// "a.gltf + a.bin + texture.png": the file and what it references (names as the URIs give them).
-std::string file_list(const gltf::StoredFiles& stored) {
-  std::string out = stored.files[0];
-  const size_t extra = stored.files.size() - 1;
-  if (extra > 3) return out + " + " + std::to_string(extra) + " files";
-  for (size_t i = 1; i < stored.files.size(); ++i) out += " + " + std::filesystem::path(stored.files[i]).filename().string();
-  return out;
-}
-
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
 
 void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   auto t0 = std::chrono::steady_clock::now();
