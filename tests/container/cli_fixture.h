@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <iterator>
 #include <string>
 
 namespace strata::test {
@@ -30,19 +30,26 @@ class ContainerCli : public ::testing::Test {
     std::filesystem::create_directories(dir_);
   }
   std::string path(const std::string& n) const { return dir_ + "/" + n; }
-  Result run(const std::string& args) const {
+  // strata ARGS (after `prefix`, e.g. "timeout 20 "), its output captured.
+  Result run(const std::string& args, const std::string& prefix = "") const { return run_shell(prefix + kStrata + " " + args); }
+  Result run_shell(const std::string& command) const {
     Result r;
-    int status = std::system((kStrata + " " + args + " >" + path("out.txt") + " 2>" + path("err.txt")).c_str());
+    int status = std::system((command + " >" + path("out.txt") + " 2>" + path("err.txt")).c_str());
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    auto slurp = [](const std::string& p) {
-      std::ifstream in(p);
-      std::stringstream s;
-      s << in.rdbuf();
-      return s.str();
-    };
     r.out = slurp(path("out.txt"));
     r.err = slurp(path("err.txt"));
     return r;
+  }
+  static std::string slurp(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  // Leftover temporaries (".NAME.strata-tmp-XXXXXX", or the old "NAME.strata-tmp") in the folder.
+  size_t temporaries() const {
+    size_t n = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir_))
+      n += entry.path().filename().string().find("strata-tmp") != std::string::npos;
+    return n;
   }
   std::string dir_;
 };

@@ -58,9 +58,11 @@ DecodedPrimitive decoded(const container::CompressedInfo& info, uint32_t max_lay
   return d;
 }
 
-void print_summary(const DecodeArgs& a, const std::vector<container::CompressedInfo>& primitives) {
+// output_bytes: what this run wrote (the file and its external buffers and images).
+void print_summary(const DecodeArgs& a, const std::vector<container::CompressedInfo>& primitives, uint64_t output_bytes) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - a.started).count();
-  const gltf::StoredFiles in_files = gltf::stored_files(a.input), out_files = gltf::stored_files(a.output);
+  const gltf::StoredFiles in_files = gltf::stored_files(a.input);
+  const std::vector<std::string> out_files = gltf::stored_files(a.output).files;
   std::vector<DecodedPrimitive> prims;
   uint64_t vertices = 0;
   uint32_t frames = 0;
@@ -71,7 +73,7 @@ void print_summary(const DecodeArgs& a, const std::vector<container::CompressedI
   }
   if (a.json) {
     nlohmann::json j = {{"input", a.input}, {"output", a.output}, {"input_files", in_files.files},
-                        {"output_files", out_files.files}, {"input_bytes", in_files.bytes}, {"output_bytes", out_files.bytes},
+                        {"output_files", out_files}, {"input_bytes", in_files.bytes}, {"output_bytes", output_bytes},
                         {"vertices", vertices}, {"frames", frames}, {"seconds", seconds}};
     j["max_layer"] = a.max_layer > 0 ? nlohmann::json(a.max_layer) : nlohmann::json();  // all layers: null
     j["primitives"] = nlohmann::json::array();
@@ -98,14 +100,14 @@ void print_summary(const DecodeArgs& a, const std::vector<container::CompressedI
                              : alike ? "layers 1.." + std::to_string(prims[0].layers) + " of " +
                                            std::to_string(prims[0].info.header.layer_count)
                                      : "layers per primitive differ (-v)";
-  std::cout << file_list(in_files) << " -> " << file_list(out_files) << ": " << in_files.bytes << " -> " << out_files.bytes
+  std::cout << file_list(in_files.files) << " -> " << file_list(out_files) << ": " << in_files.bytes << " -> " << output_bytes
             << " bytes, " << vertices << " vertices, " << frames << " frames, " << layers << ", " << fixed(seconds, 2)
             << " s\n";
 }
 
 void run_decode(const DecodeArgs& a) {
-  require(a.output != a.input, "the output must not be the input");
   gltf::Document doc = gltf::read_document(a.input);
+  require_not_source(a.output, doc.sources);  // at once, not after the decode
   require(container::is_compressed(doc), a.input + ": does not use " + std::string(container::kExtensionName));
   const std::vector<container::CompressedInfo> primitives = container::list_compressed(doc);
   require_max_layer_fits(a, primitives);
@@ -114,8 +116,8 @@ void run_decode(const DecodeArgs& a) {
   o.normals = !a.no_normals;
   o.max_memory = a.max_memory_mib << 20;
   gltf::Document out = container::decode_document(doc, o);
-  gltf::write_document(out, a.output);
-  print_summary(a, primitives);
+  const std::vector<WrittenFile> written = gltf::write_document(out, a.output);
+  print_summary(a, primitives, total_bytes(written));
 }
 
 }  // namespace

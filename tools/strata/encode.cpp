@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -21,7 +20,6 @@
 
 namespace strata::cli {
 namespace {
-namespace fs = std::filesystem;
 
 struct EncodeArgs {
   std::string input;
@@ -36,8 +34,8 @@ struct EncodeArgs {
 
 void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   auto t0 = std::chrono::steady_clock::now();
-  require(a.output != a.input, "the output must not be the input");
   gltf::Document doc = gltf::read_document(a.input);
+  require_not_source(a.output, doc.sources);  // at once, not after the encode
   container::ContainerOptions o;
   o.codec = a.codec.encode_options();
   if (cmd->count("--step") == 0) o.codec.step = 0;
@@ -48,7 +46,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   o.compact_weights = !a.dense_weights;
   if (a.verbose || isatty(2)) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
   container::EncodeResult r = container::encode_document(doc, o);
-  gltf::write_document(r.document, a.output, container::write_options());
+  const std::vector<WrittenFile> written = gltf::write_document(r.document, a.output, container::write_options());
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // A pipeline runs encode on every asset: a file without morph animation is written all the same.
@@ -59,9 +57,11 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                                                             : "static meshes written as KHR_draco_mesh_compression"));
   for (const std::string& n : notes) std::cerr << "strata encode: " << a.input << ": " << n << "\n";
 
-  // Input and output counted alike: the file and every external buffer and image it references.
-  const gltf::StoredFiles in_files = gltf::stored_files(a.input), out_files = gltf::stored_files(a.output);
-  const uint64_t in_bytes = in_files.bytes, out_bytes = out_files.bytes;
+  // Input and output counted alike: the file with every external buffer and image it references
+  // (named in the same order on both sides); the output's bytes are the ones this run wrote.
+  const gltf::StoredFiles in_files = gltf::stored_files(a.input);
+  const std::vector<std::string> out_files = gltf::stored_files(a.output).files;
+  const uint64_t in_bytes = in_files.bytes, out_bytes = total_bytes(written);
   uint64_t vertex_frames = 0;
   double kg = 0, max_abs = 0, bound = 0;
   for (const auto& p : r.primitives) {
@@ -79,7 +79,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   const double bpvf = vertex_frames > 0 ? double(out_bytes) * 8 / double(vertex_frames) : 0;
   if (a.json) {
     nlohmann::json j = {{"input", a.input}, {"output", a.output}, {"input_files", in_files.files},
-                        {"output_files", out_files.files}, {"input_bytes", in_bytes}, {"output_bytes", out_bytes},
+                        {"output_files", out_files}, {"input_bytes", in_bytes}, {"output_bytes", out_bytes},
                         {"ratio", ratio}, {"kg", kg}, {"max_abs", max_abs}, {"error_bound", bound},
                         {"seconds", seconds}, {"static_primitives", r.static_primitives.size()},
                         {"static_error_bound", static_bound}, {"static_max_abs", static_max_abs},
@@ -116,7 +116,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
       std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": static, Draco POSITION " << p.position_bits
                 << " bits, max error " << p.max_abs << " (bound " << p.error_bound << ")\n";
   }
-  std::cout << file_list(in_files) << " -> " << file_list(out_files) << ": " << in_bytes << " -> " << out_bytes
+  std::cout << file_list(in_files.files) << " -> " << file_list(out_files) << ": " << in_bytes << " -> " << out_bytes
             << " bytes (ratio " << fixed(ratio, 2) << ")";
   if (!r.primitives.empty())
     std::cout << ", " << fixed(bpvf, 3) << " bpvf, KG " << fixed(kg, 4) << ", max error " << max_abs;

@@ -5,17 +5,16 @@
 #include <iomanip>
 #include <sstream>
 #include <string>
-
-#include "gltf/stored.h"
+#include <vector>
 
 namespace strata::cli {
 
-// "a.gltf + a.bin + texture.png": the file and what it references (names as the URIs give them).
-inline std::string file_list(const gltf::StoredFiles& stored) {
-  std::string out = stored.files[0];
-  const size_t extra = stored.files.size() - 1;
+// "a.gltf + a.bin + texture.png": a file and the files beside it (first the file itself).
+inline std::string file_list(const std::vector<std::string>& files) {
+  std::string out = files[0];
+  const size_t extra = files.size() - 1;
   if (extra > 3) return out + " + " + std::to_string(extra) + " files";
-  for (size_t i = 1; i < stored.files.size(); ++i) out += " + " + std::filesystem::path(stored.files[i]).filename().string();
+  for (size_t i = 1; i < files.size(); ++i) out += " + " + std::filesystem::path(files[i]).filename().string();
   return out;
 }
 
