@@ -13,6 +13,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -134,6 +136,131 @@ TEST_F(ContainerCli, DecodeDoesNotEmbedFilesOutsideTheInputFolder) {
     EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(path("o.glb"))) << uri;
   }
+}
+
+// --max-layer beyond the file's layers is refused with the layer count, instead of decoding
+// every layer as if it had been asked for.
+TEST_F(ContainerCli, DecodeRefusesMaxLayerBeyondTheFilesLayers) {
+  ASSERT_EQ(run("encode " + kSample + " -o " + path("c.glb") + " --layers 3").code, 0);
+  Result r = run("decode " + path("c.glb") + " -o " + path("d.glb") + " --max-layer 20");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--max-layer 20"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("3 layers"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(path("d.glb")));
+  EXPECT_EQ(run("decode " + path("c.glb") + " -o " + path("d.glb") + " --max-layer 3").code, 0);
+}
+
+// A file strata compressed: layers and export decode it in memory and run on the decoded
+// animation; bench, which measures the codec against the original, refuses and says to decode it.
+TEST_F(ContainerCli, CommandsOnACompressedFile) {
+  ASSERT_EQ(run("encode " + kSample + " -o " + path("c.glb") + " --layers 3").code, 0);
+  Result plain = run("layers --json " + kSample), compressed = run("layers --json " + path("c.glb") + " --layers 3");
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  ASSERT_EQ(compressed.code, 0) << compressed.err;
+  const nlohmann::json p = nlohmann::json::parse(plain.out.substr(0, plain.out.find('\n')));
+  const nlohmann::json c = nlohmann::json::parse(compressed.out.substr(0, compressed.out.find('\n')));
+  EXPECT_EQ(c["vertex_count"], p["vertex_count"]);
+  EXPECT_EQ(c["layer_count"], 3);
+  Result lod = run("layers " + path("c.glb") + " --layers 3 --lod 2 -o " + path("lod.glb"));
+  EXPECT_EQ(lod.code, 0) << lod.err;
+
+  Result e = run("export --json " + path("c.glb") + " -o " + path("frames"));
+  ASSERT_EQ(e.code, 0) << e.err;
+  const nlohmann::json ej = nlohmann::json::parse(e.out);
+  EXPECT_EQ(ej["vertices"], p["vertex_count"]);
+  EXPECT_GT(ej["frames"].get<int>(), 1);
+  EXPECT_TRUE(fs::exists(path("frames/frame_0000.obj")));
+
+  Result b = run("bench " + path("c.glb"));
+  EXPECT_NE(b.code, 0);
+  EXPECT_NE(b.err.find("strata decode"), std::string::npos) << b.err;
+  EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << b.err;
+}
+
+// "--order TEXT:{lopc,lbpc,hier}=hier" -> {"--order", "hier"}: every option of a --help that
+// takes a value, with the default it shows ("" when it shows none).
+std::map<std::string, std::string> help_defaults(const std::string& help) {
+  static const std::regex option(R"(^  (-[^ ]+) ((INT|UINT|FLOAT|TEXT)[^ ]*( in \[[^\]]*\])?[^ ]*))");
+  std::map<std::string, std::string> defaults;
+  std::istringstream lines(help);
+  std::smatch m;
+  for (std::string line; std::getline(lines, line);) {
+    if (!std::regex_search(line, m, option)) continue;
+    const std::string type = m[2];
+    const size_t eq = type.rfind('=');
+    defaults[m[1]] = eq == std::string::npos ? "" : type.substr(eq + 1);
+  }
+  return defaults;
+}
+
+// --help shows the default of every option that takes a value (but required ones and -o of
+// layers, which has none); bench runs the codec with encode's defaults and takes --error like
+// encode (the same step search: same step and KG on this file).
+TEST_F(ContainerCli, HelpShowsDefaultsAndBenchRunsEncodesDefaults) {
+  std::map<std::string, std::map<std::string, std::string>> defaults;
+  for (const std::string command : {"encode", "decode", "bench", "layers", "export", "import", "info", "compare"}) {
+    Result r = run(command + " --help");
+    ASSERT_EQ(r.code, 0) << command;
+    defaults[command] = help_defaults(r.out);
+    for (const auto& [name, value] : defaults[command]) {
+      if (name == "-o,--output") continue;  // required, or (layers) no default
+      EXPECT_FALSE(value.empty()) << command << " " << name << "\n" << r.out;
+    }
+  }
+  for (const auto& [name, value] : defaults["bench"]) {
+    if (defaults["encode"].count(name)) {
+      EXPECT_EQ(value, defaults["encode"][name]) << name;
+    }
+  }
+  EXPECT_EQ(defaults["encode"]["-q,--bits"], "12");
+  EXPECT_EQ(defaults["bench"]["--order"], "hier");
+
+  Result b = run("bench --json --repeat 1 " + kSample);
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(nlohmann::json::parse(b.out)["order"], "hier");
+  Result e = run("encode --json --error 0.05 " + kSample + " -o " + path("c.glb"));
+  ASSERT_EQ(e.code, 0) << e.err;
+  b = run("bench --json --repeat 1 --error 0.05 " + kSample);
+  ASSERT_EQ(b.code, 0) << b.err;
+  const nlohmann::json bench = nlohmann::json::parse(b.out), encode = nlohmann::json::parse(e.out)["primitives"][0];
+  EXPECT_LE(bench["kg"].get<double>(), 0.05);
+  EXPECT_GT(bench["kg"].get<double>(), 0.04);
+  EXPECT_GT(bench["search_runs"].get<int>(), 0);
+  EXPECT_EQ(bench["step"], encode["step"]);
+  EXPECT_NE(run("bench --error 0.05 -q 10 " + kSample).code, 0);
+}
+
+// decode says what it wrote: one line (input -> output, bytes of every file, vertices, frames,
+// layers decoded, seconds), one JSON object with --json, a line per primitive with -v.
+TEST_F(ContainerCli, DecodePrintsASummary) {
+  ASSERT_EQ(run("encode " + kSample + " -o " + path("c.glb") + " --layers 3").code, 0);
+  Result d = run("decode " + path("c.glb") + " -o " + path("d.gltf") + " --max-layer 2");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_EQ(std::count(d.out.begin(), d.out.end(), '\n'), 1) << d.out;
+  EXPECT_NE(d.out.find(path("c.glb") + " -> " + path("d.gltf") + " + d.bin: "), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find(std::to_string(fs::file_size(path("d.gltf")) + fs::file_size(path("d.bin"))) + " bytes"),
+            std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("40 frames"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("layers 1..2 of 3"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find(" s\n"), std::string::npos) << d.out;
+
+  Result j = run("decode --json " + path("c.glb") + " -o " + path("e.glb"));
+  ASSERT_EQ(j.code, 0) << j.err;
+  const nlohmann::json s = nlohmann::json::parse(j.out);
+  EXPECT_EQ(s["output_files"], nlohmann::json::array({path("e.glb")}));
+  EXPECT_EQ(s["output_bytes"].get<uint64_t>(), fs::file_size(path("e.glb")));
+  EXPECT_EQ(s["input_bytes"].get<uint64_t>(), fs::file_size(path("c.glb")));
+  EXPECT_EQ(s["vertices"], 495);
+  EXPECT_EQ(s["frames"], 40);
+  EXPECT_EQ(s["primitives"][0]["layers"], 3);
+  EXPECT_EQ(s["primitives"][0]["layers_decoded"], 3);
+  EXPECT_GE(s["seconds"].get<double>(), 0);
+
+  Result v = run("decode -v " + path("c.glb") + " -o " + path("f.glb") + " --max-layer 1");
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_NE(v.out.find("mesh 0 primitive 0: "), std::string::npos) << v.out;
+  EXPECT_EQ(std::count(v.out.begin(), v.out.end(), '\n'), 2) << v.out;
 }
 
 // issue 18: the input given as the output in any spelling ("./", absolute, a symlink, a hard
