@@ -6,8 +6,9 @@
 BUILD_DIR is a fuzz build (scripts/fuzz.sh makes one): its fuzz/make_seeds writes the valid inputs
 made from lib/synth (small encodes of every harness's input kind), its bin/strata compresses the
 samples/ animations (at a coarse error, ~20 KB each), and gltfpack (when installed) adds
-EXT_meshopt_compression variants of the plain glTF seeds. Then every seed gets truncated and
-bit-flipped variants (a fixed random generator: the same corpus on every run).
+EXT_meshopt_compression variants of the plain glTF seeds; the cli harness starts from the glTF
+reader's seeds. Then every seed gets truncated and bit-flipped variants (a fixed random generator:
+the same corpus on every run).
 OUT_DIR/<harness>/ is replaced.
 """
 import hashlib
@@ -69,6 +70,8 @@ def main():
             subprocess.run(["gltfpack", "-i", str(plain), "-o", str(packed), "-c", "-noq"], check=False,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     shutil.rmtree(tmp)
+    # The CLI path reads the same files as the glTF reader: plain ones (encoded) and compressed.
+    shutil.copytree(out / "gltf", out / "cli")
     for harness_dir in sorted(p for p in out.iterdir() if p.is_dir()):
         for seed in sorted(harness_dir.iterdir()):
             variants(seed, harness_dir.name)

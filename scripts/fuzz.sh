@@ -8,7 +8,7 @@
 # SECONDS is CPU time of the fuzzer process (on a loaded machine wall time says little): a watcher
 # interrupts libFuzzer once the process has used that much (libFuzzer then prints its final
 # stats); a wall-clock limit of 20x SECONDS is only a safety net.
-# Harnesses: gltf mesh_text stream container c_api. The corpus of each grows in
+# Harnesses: gltf mesh_text stream container c_api cli. The corpus of each grows in
 # build-fuzz/corpus/<harness> (kept between runs); it starts from the generated seeds
 # (scripts/fuzz-seeds.py) and the committed regression inputs (tests/fuzz/regressions/<harness>).
 # A finding (crash, leak, sanitizer report, timeout, OOM) is written to
@@ -20,7 +20,7 @@ cd "$(dirname "$0")/.."
 ./scripts/setup.sh  # clang-14, libclang-rt-14-dev, gltfpack (seeds); quick when already installed
 SECONDS_EACH="${1:-45}"
 [ $# -gt 0 ] && shift
-HARNESSES="${*:-gltf mesh_text stream container c_api}"
+HARNESSES="${*:-gltf mesh_text stream container c_api cli}"
 B="${STRATA_FUZZ_BUILD_DIR:-build-fuzz}"
 CC_FUZZ="${STRATA_FUZZ_CC:-clang-14}"
 CXX_FUZZ="${STRATA_FUZZ_CXX:-clang++-14}"
@@ -41,23 +41,26 @@ status=0
 for h in $HARNESSES; do
   dict=""
   case "$h" in
-    gltf|container|c_api) dict="-dict=tests/fuzz/harness/gltf.dict" ;;
+    gltf|container|c_api|cli) dict="-dict=tests/fuzz/harness/gltf.dict" ;;
     mesh_text) dict="-dict=tests/fuzz/harness/mesh_text.dict" ;;
   esac
   mkdir -p "$B/corpus/$h" "$B/findings/$h" "$B/logs"
   regressions=""
   [ -d "tests/fuzz/regressions/$h" ] && regressions="tests/fuzz/regressions/$h"
   log="$B/logs/$h.log"
+  findings_before=$(ls "$B/findings/$h" | wc -l)
   # shellcheck disable=SC2086
   "$B/fuzz/fuzz_$h" -max_total_time=$((SECONDS_EACH * 20)) -timeout=20 -rss_limit_mb=2560 -malloc_limit_mb=512 \
     -max_len=65536 -print_final_stats=1 $dict -artifact_prefix="$B/findings/$h/" \
     ${STRATA_FUZZ_FLAGS:-} "$B/corpus/$h" "$B/seeds/$h" $regressions >"$log" 2>&1 &
   pid=$!
-  # CPU time of the fuzzer (user + system, in clock ticks: /proc/PID/stat fields 14 and 15).
+  # CPU time of the fuzzer (user + system, in clock ticks: /proc/PID/stat fields 14 and 15) and
+  # of its finished children (16 and 17: the jobs of STRATA_FUZZ_FLAGS="-fork=1 -ignore_crashes=1",
+  # which keeps fuzzing past a finding).
   ticks=$(getconf CLK_TCK)
   cpu=0
   while kill -0 "$pid" 2>/dev/null; do
-    cpu=$(awk '{print int(($14 + $15) / '"$ticks"')}' "/proc/$pid/stat" 2>/dev/null || echo "$cpu")
+    cpu=$(awk '{print int(($14 + $15 + $16 + $17) / '"$ticks"')}' "/proc/$pid/stat" 2>/dev/null || echo "$cpu")
     if [ "$cpu" -ge "$SECONDS_EACH" ]; then
       kill -INT "$pid" 2>/dev/null || true
       break
@@ -67,13 +70,15 @@ for h in $HARNESSES; do
   rc=0
   wait "$pid" || rc=$?
   # 0: wall-clock limit reached; 72: interrupted by the watcher (libFuzzer's interrupt exit code).
-  if [ "$rc" -eq 0 ] || [ "$rc" -eq 72 ]; then
+  # With -ignore_crashes a finding only shows as a new file in the findings folder.
+  if { [ "$rc" -eq 0 ] || [ "$rc" -eq 72 ]; } && [ "$(ls "$B/findings/$h" | wc -l)" -eq "$findings_before" ]; then
     result="ok"
   else
     result="FINDING (exit $rc; see $log and $B/findings/$h/)"
     status=1
   fi
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)
+  [ -n "$execs" ] || execs=$(grep -o '^#[0-9]*: cov' "$log" | tail -1 | grep -o '[0-9]*' || true)  # -fork
   cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' "$log" | tail -1 || true)
   echo "fuzz $h: ${execs:-?} executions in ${cpu} CPU s, $cov, $result"
 done

@@ -33,8 +33,9 @@ foreach(dir ${test_dirs})
   endif()
 endforeach()
 
-# The fuzz entry points (tests/fuzz/harness/entry_points.cpp), replayed by tests/fuzz.
-target_sources(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/entry_points.cpp)
+# The fuzz entry points (tests/fuzz/harness), replayed by tests/fuzz.
+target_sources(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/entry_points.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/cli_path.cpp ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/glb.cpp)
 target_include_directories(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness)
 add_dependencies(test_fuzz strata_cli)  # the memory-cap test runs `strata decode --max-memory`
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "../determinism/tool_runner.h"
+#include "allocation_limit.h"
 #include "codec/codec.h"
 #include "common/error.h"
 #include "container/container.h"
@@ -27,6 +28,16 @@ using namespace strata;
 namespace fs = std::filesystem;
 
 namespace {
+
+// Every entry point, by the name of its harness (fuzz_<name>) and regression folder.
+struct EntryPoint {
+  const char* name;
+  bool (*run)(const uint8_t* data, size_t size);
+};
+const EntryPoint kEntryPoints[] = {
+    {"gltf", strata_fuzz::gltf},           {"mesh_text", strata_fuzz::mesh_text}, {"stream", strata_fuzz::stream},
+    {"container", strata_fuzz::container}, {"c_api", strata_fuzz::c_api},         {"cli", strata_fuzz::cli},
+};
 
 std::vector<uint8_t> as_bytes(const std::string& s) { return std::vector<uint8_t>(s.begin(), s.end()); }
 
@@ -46,7 +57,7 @@ std::vector<uint8_t> compressed_glb(const std::string& work) {
 TEST(FuzzRegressions, EveryInputEndsInSuccessOrError) {
   const fs::path root = fs::path(STRATA_SOURCE_DIR) / "tests" / "fuzz" / "regressions";
   size_t replayed = 0;
-  for (const strata_fuzz::EntryPoint& e : strata_fuzz::kEntryPoints) {
+  for (const EntryPoint& e : kEntryPoints) {
     const fs::path dir = root / e.name;
     if (!fs::is_directory(dir)) continue;
     std::vector<fs::path> files;
@@ -79,6 +90,19 @@ TEST(FuzzRegressions, EntryPointsDecodeValidInput) {
   bad[30] = '}';
   EXPECT_FALSE(strata_fuzz::container(bad.data(), bad.size()));
   EXPECT_FALSE(strata_fuzz::c_api(bad.data(), bad.size()));
+  EXPECT_FALSE(strata_fuzz::cli(bad.data(), bad.size()));
+
+  // The CLI path: a plain file is decoded (even size) or shown (odd), then encoded and decoded
+  // again; a compressed one only decoded or shown, since encode refuses it.
+  gltf::WriteOptions embed;
+  embed.embed_buffers = true;
+  gltf::write_document(gltf::make_sequence_document(synth::cloth_sheet(4, 5)), work + "/plain.gltf", embed);
+  std::vector<uint8_t> plain_text = strata_test::read_bytes(work + "/plain.gltf");
+  for (size_t parity : {0, 1}) {
+    if (plain_text.size() % 2 != parity) plain_text.push_back(' ');  // JSON allows trailing blanks
+    EXPECT_TRUE(strata_fuzz::cli(plain_text.data(), plain_text.size())) << parity;
+  }
+  EXPECT_TRUE(strata_fuzz::cli(glb.data(), glb.size()));
 
   const MeshSequence s = strata_fuzz::stream_mesh(1, 6);
   const std::string obj = "\0" + io::format_obj(s, 0);
@@ -123,4 +147,24 @@ TEST(FuzzRegressions, UntrustedDocumentsDoNotReadLocalFiles) {
     else
       EXPECT_THROW(gltf::parse_document(data, text.size(), work, "trusted.gltf"), Error);
   }
+}
+
+// The cli harness's memory watch (allocation_limit.h) sees what is allocated while it runs, and
+// aborts the process at the first allocation past its limit, naming what it guards.
+TEST(FuzzRegressions, PeakMemoryWatchMeasuresAndHoldsItsLimit) {
+  // Through a volatile pointer, so the compiler cannot elide the allocation.
+  void* (*volatile allocate)(size_t) = ::operator new;
+  const size_t mib = size_t(1) << 20;
+  {
+    PeakMemoryWatch watch(0, "measuring only");
+    void* p = allocate(3 * mib);
+    EXPECT_GE(watch.peak(), 3 * mib);
+    ::operator delete(p);
+  }
+  EXPECT_DEATH(
+      {
+        PeakMemoryWatch watch(mib, "a 1 MiB test limit");
+        ::operator delete(allocate(2 * mib));
+      },
+      "a 1 MiB test limit");
 }

@@ -26,17 +26,6 @@ using namespace strata;
 
 namespace {
 
-// Runs body; a strata::Error is a refusal (false), anything else propagates to the harness.
-template <class F>
-bool refused_or(F&& body) {
-  try {
-    body();
-    return true;
-  } catch (const Error&) {
-    return false;
-  }
-}
-
 std::mutex cache_lock;
 
 // Stream mesh `mesh` (one frame: only its connectivity is used), made once.
@@ -194,9 +183,5 @@ bool c_api(const uint8_t* data, size_t size) {
   strata_close(file);
   return ok;
 }
-
-const EntryPoint kEntryPoints[5] = {
-    {"gltf", gltf}, {"mesh_text", mesh_text}, {"stream", stream}, {"container", container}, {"c_api", c_api},
-};
 
 }  // namespace strata_fuzz

@@ -1,17 +1,20 @@
 // The fuzz entry points: one function per part of strata that reads untrusted bytes.
 //
-// Each libFuzzer harness (fuzz_<name>.cpp, built by a clang build: scripts/fuzz.sh) calls one of
-// these, and the normal test suite replays tests/fuzz/regressions/<name>/* through the same
-// function (tests/fuzz/regression_test.cpp), so a fixed finding stays fixed in every build.
+// Each libFuzzer harness (fuzz_<name>: fuzz_main.cpp, built by a clang build: scripts/fuzz.sh)
+// calls one of these, and the normal test suite replays tests/fuzz/regressions/<name>/* through
+// the same function (tests/fuzz/regression_test.cpp), so a fixed finding stays fixed in every build.
 //
 // Contract: an entry point returns true when the input decoded, false when strata refused it
 // with a strata::Error. Anything else is a finding: another exception escaping (std::exception
 // from a library call that should have been checked first), a crash, a sanitizer report, a leak,
-// an allocation beyond the harness's limits or a run beyond its time limit.
+// an allocation beyond the harness's limits (cli: more bytes live at once than a cap plus a fixed
+// margin) or a run beyond its time limit.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "common/error.h"
 
 namespace strata_fuzz {
 
@@ -44,11 +47,22 @@ bool container(const uint8_t* data, size_t size);
 // sequential decoding, one random-access frame and normals.
 bool c_api(const uint8_t* data, size_t size);
 
-// Names and functions, for the replay test and the harness main.
-struct EntryPoint {
-  const char* name;
-  bool (*run)(const uint8_t* data, size_t size);
-};
-extern const EntryPoint kEntryPoints[5];
+// The CLI's paths in memory (cli_path.cpp): `strata decode` (even-sized inputs) or `strata info`
+// (odd) on the input as given, then `strata encode` with cheap settings, its output written as GLB
+// bytes, read back and decoded. The peak of the bytes live at once is held to each cap the library
+// gets plus a fixed margin inside the harness (allocation_limit.h), so only fuzz_cli and test_fuzz
+// (which count allocations) link it.
+bool cli(const uint8_t* data, size_t size);
+
+// Runs body; a strata::Error is a refusal (false), anything else propagates to the harness.
+template <class F>
+bool refused_or(F&& body) {
+  try {
+    body();
+    return true;
+  } catch (const strata::Error&) {
+    return false;
+  }
+}
 
 }  // namespace strata_fuzz
