@@ -63,6 +63,9 @@ for h in $HARNESSES; do
     cpu=$(awk '{print int(($14 + $15 + $16 + $17) / '"$ticks"')}' "/proc/$pid/stat" 2>/dev/null || echo "$cpu")
     if [ "$cpu" -ge "$SECONDS_EACH" ]; then
       kill -INT "$pid" 2>/dev/null || true
+      # With -fork the parent sits in system(), which ignores SIGINT: SIGTERM after a grace period.
+      for _ in 1 2 3 4 5 6 7 8 9 10; do kill -0 "$pid" 2>/dev/null && sleep 1; done
+      kill -TERM "$pid" 2>/dev/null || true
       break
     fi
     sleep 1
@@ -77,8 +80,9 @@ for h in $HARNESSES; do
     result="FINDING (exit $rc; see $log and $B/findings/$h/)"
     status=1
   fi
-  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)
-  [ -n "$execs" ] || execs=$(grep -o '^#[0-9]*: cov' "$log" | tail -1 | grep -o '[0-9]*' || true)  # -fork
+  # -fork: the parent's progress lines count its jobs' executions (its own final stats say 0).
+  execs=$(grep -o '^#[0-9]*: cov' "$log" | tail -1 | grep -o '[0-9]*' || true)
+  [ -n "$execs" ] || execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)
   cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' "$log" | tail -1 || true)
   echo "fuzz $h: ${execs:-?} executions in ${cpu} CPU s, $cov, $result"
 done

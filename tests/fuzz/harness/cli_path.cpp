@@ -5,6 +5,7 @@
 // a PeakMemoryWatch (allocation_limit.h) aborts the run as soon as the bytes live at once exceed
 // the cap given to the library plus kMemoryMargin. Built only into fuzz_cli and test_fuzz, which
 // replace operator new with the counting one.
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -36,8 +37,11 @@ constexpr uint64_t kMemoryMargin = uint64_t(32) << 20;
 // the watch around encode_document below holds it. 0: the watch only measures.
 constexpr uint64_t kEncodeMaxMemory = 0;
 // Work budget of the encode path (vertex-frames, as kMaxVertexFrames for the decoders, but
-// encoding costs far more per vertex-frame): larger inputs are not encoded.
+// encoding costs far more per vertex-frame): larger inputs are not encoded. Each primitive counts
+// at least kEncodePrimitiveCost (its decomposition, Draco coding and KG decode cost that much
+// even when tiny: 489 copies of one small primitive took over 20 s under the sanitizers).
 constexpr uint64_t kMaxEncodeVertexFrames = uint64_t(1) << 18;
+constexpr uint64_t kEncodePrimitiveCost = 2048;
 
 uint64_t watch_limit(uint64_t cap) { return cap == 0 ? 0 : cap + kMemoryMargin; }
 
@@ -84,8 +88,9 @@ void decode_or_info(const uint8_t* data, size_t size, gltf::Document& doc, bool&
   if (!info) glb_bytes(decoded, {});
 }
 
-// Vertex-frames the encoder would code: per primitive, its POSITION count x (1 + morph targets).
-// Primitives the reader would refuse count 0 (the encoder's refusal is part of what is fuzzed).
+// Vertex-frames the encoder would code: per primitive, its POSITION count x (1 + morph targets),
+// at least kEncodePrimitiveCost. A POSITION the reader would refuse counts only that (the
+// encoder's refusal is part of what is fuzzed).
 uint64_t encode_work(const gltf::Document& doc) {
   const json* meshes = doc.json.contains("meshes") ? &doc.json["meshes"] : nullptr;
   if (!meshes || !meshes->is_array()) return 0;
@@ -94,13 +99,16 @@ uint64_t encode_work(const gltf::Document& doc) {
     if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
     for (const json& prim : mesh["primitives"]) {
       if (!prim.is_object() || !prim.contains("attributes") || !prim["attributes"].is_object()) continue;
+      uint64_t work = 0;
       const json& position = prim["attributes"].value("POSITION", json());
-      if (!position.is_number_unsigned() || position.get<uint64_t>() > uint64_t(INT32_MAX)) continue;
       const size_t targets = prim.contains("targets") && prim["targets"].is_array() ? prim["targets"].size() : 0;
-      try {
-        total += uint64_t(gltf::accessor_info(doc, position.get<int>()).count) * (1 + targets);
-      } catch (const Error&) {
+      if (position.is_number_unsigned() && position.get<uint64_t>() <= uint64_t(INT32_MAX)) {
+        try {
+          work = uint64_t(gltf::accessor_info(doc, position.get<int>()).count) * (1 + targets);
+        } catch (const Error&) {
+        }
       }
+      total += std::max(work, kEncodePrimitiveCost);
     }
   }
   return total;
