@@ -32,10 +32,9 @@ constexpr uint64_t kCliMaxMemory = uint64_t(32) << 20;
 // buffers, Draco's and meshopt's scratch. Fixed, so a cap that holds only per primitive or per
 // buffer (issue 18: 1000 meshopt fallback buffers, a primitive repeated 200 times) is a finding.
 constexpr uint64_t kMemoryMargin = uint64_t(32) << 20;
-// The encoder's cap. encode_document has none yet (issue 18: "encode gets --max-memory too"):
-// when ContainerOptions gets one, set this to kCliMaxMemory, pass it in cheap_encode_options and
-// the watch around encode_document below holds it. 0: the watch only measures.
-constexpr uint64_t kEncodeMaxMemory = 0;
+// The encoder's cap (ContainerOptions::max_memory, the CLI's `encode --max-memory`): the watch
+// around encode_document below holds it.
+constexpr uint64_t kEncodeMaxMemory = kCliMaxMemory;
 // Work budget of the encode path (vertex-frames, as kMaxVertexFrames for the decoders, but
 // encoding costs far more per vertex-frame): larger inputs are not encoded. Each primitive counts
 // at least kEncodePrimitiveCost (its decomposition, Draco coding and KG decode cost that much
@@ -65,9 +64,10 @@ std::vector<uint8_t> glb_bytes(const gltf::Document& document, const gltf::Write
 }
 
 // `strata decode IN -o OUT.glb` (defaults: all layers, normals) or, for odd-sized inputs,
-// `strata info IN` (read_sequences, which is extract_sequences of decode_document without
-// normals, at the harness's cap instead of the default 1 GiB; list_compressed). `doc` gets the
-// parsed input, for the encode path.
+// `strata info IN` (read_sequences, which decodes without normals, and list_compressed),
+// at the harness's cap instead of the default 1 GiB, as the CLI runs them: the document read
+// under the cap and moved into the decode. `doc` gets the input parsed again, as `strata encode`
+// reads it, for the encode path.
 void decode_or_info(const uint8_t* data, size_t size, gltf::Document& doc, bool& parsed) {
   const bool info = (size & 1) != 0;
   container::DecodeOptions o;
@@ -77,14 +77,16 @@ void decode_or_info(const uint8_t* data, size_t size, gltf::Document& doc, bool&
   {
     PeakMemoryWatch watch(watch_limit(kCliMaxMemory), info ? "strata info (parse, decode, sequences)"
                                                             : "strata decode --max-memory (parse, decode)");
-    doc = gltf::parse_document(data, size, "", "fuzz.glb", /*external_files=*/false);
+    gltf::Document input = gltf::parse_document(data, size, "", "fuzz.glb", /*external_files=*/false, kCliMaxMemory);
     parsed = true;
-    decoded = container::decode_document(doc, o);
     if (info) {
-      gltf::extract_sequences(decoded);
-      container::list_compressed(doc);
+      container::read_sequences(input, kCliMaxMemory);
+      container::list_compressed(input);
+    } else {
+      decoded = container::decode_document(std::move(input), o);
     }
   }
+  doc = gltf::parse_document(data, size, "", "fuzz.glb", /*external_files=*/false, kCliMaxMemory);
   if (!info) glb_bytes(decoded, {});
 }
 
@@ -118,6 +120,7 @@ uint64_t encode_work(const gltf::Document& doc) {
 // frame order, RDO and layer count varied by the input size.
 container::ContainerOptions cheap_encode_options(size_t size) {
   container::ContainerOptions o;
+  o.max_memory = kEncodeMaxMemory;
   o.codec.bits = 8;
   o.codec.group_size = 1u << ((size >> 1) & 3);
   o.codec.rdo_lambda = (size & 8) ? 0.075 : 0;
