@@ -63,6 +63,21 @@ std::string write(const std::string& name, const std::vector<uint8_t>& bytes) {
   return path;
 }
 
+// AddressSanitizer reserves terabytes of shadow address space at start, so a sanitized CLI cannot
+// run under ulimit -v at all: in that build (scripts/test-sanitize.sh) the children run unlimited
+// and these tests check errors and sanitizer reports, the release build checks the memory.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSpaceLimited = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSpaceLimited = false;
+#else
+constexpr bool kAddressSpaceLimited = true;
+#endif
+#else
+constexpr bool kAddressSpaceLimited = true;
+#endif
+
 // The CLI as a child limited to `mib` MiB of address space; the output and how long it took.
 struct Limited {
   strata_test::RunResult run;
@@ -72,7 +87,8 @@ Limited run_cli(const std::string& args, uint64_t mib) {
   const std::string cli = strata_test::build_path("bin/strata");
   auto t0 = std::chrono::steady_clock::now();
   Limited l;
-  l.run = strata_test::run("ulimit -v " + std::to_string(mib << 10) + "; " + cli + " " + args);
+  l.run = strata_test::run(kAddressSpaceLimited ? "ulimit -v " + std::to_string(mib << 10) + "; " + cli + " " + args
+                                                : cli + " " + args);
   l.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return l;
 }
