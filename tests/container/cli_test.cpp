@@ -11,10 +11,10 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -181,15 +181,33 @@ TEST_F(ContainerCli, CommandsOnACompressedFile) {
 // "--order TEXT:{lopc,lbpc,hier}=hier" -> {"--order", "hier"}: every option of a --help that
 // takes a value, with the default it shows ("" when it shows none).
 std::map<std::string, std::string> help_defaults(const std::string& help) {
-  static const std::regex option(R"(^  (-[^ ]+) ((INT|UINT|FLOAT|TEXT)[^ ]*( in \[[^\]]*\])?[^ ]*))");
+  // Parsed by hand: std::regex trips GCC 12's -Wmaybe-uninitialized in the sanitized build.
   std::map<std::string, std::string> defaults;
   std::istringstream lines(help);
-  std::smatch m;
   for (std::string line; std::getline(lines, line);) {
-    if (!std::regex_search(line, m, option)) continue;
-    const std::string type = m[2];
+    if (line.compare(0, 3, "  -") != 0) continue;
+    const size_t name_end = line.find(' ', 2);
+    if (name_end == std::string::npos) continue;
+    const std::string name = line.substr(2, name_end - 2);
+    const size_t type_begin = name_end + 1;
+    bool typed = false;
+    for (const char* t : {"INT", "UINT", "FLOAT", "TEXT"}) typed = typed || line.compare(type_begin, std::strlen(t), t) == 0;
+    if (!typed) continue;
+    // TYPE[...] [" in [a - b]"][...]: up to the first space outside a range's brackets.
+    size_t end = type_begin;
+    while (end < line.size()) {
+      if (line.compare(end, 5, " in [") == 0) {
+        const size_t close = line.find(']', end);
+        end = close == std::string::npos ? line.size() : close + 1;
+      } else if (line[end] == ' ') {
+        break;
+      } else {
+        ++end;
+      }
+    }
+    const std::string type = line.substr(type_begin, end - type_begin);
     const size_t eq = type.rfind('=');
-    defaults[m[1]] = eq == std::string::npos ? "" : type.substr(eq + 1);
+    defaults[name] = eq == std::string::npos ? "" : type.substr(eq + 1);
   }
   return defaults;
 }
@@ -203,6 +221,7 @@ TEST_F(ContainerCli, HelpShowsDefaultsAndBenchRunsEncodesDefaults) {
     Result r = run(command + " --help");
     ASSERT_EQ(r.code, 0) << command;
     defaults[command] = help_defaults(r.out);
+    EXPECT_FALSE(defaults[command].empty()) << command << ": no option with a value found in\n" << r.out;
     for (const auto& [name, value] : defaults[command]) {
       if (name == "-o,--output") continue;  // required, or (layers) no default
       EXPECT_FALSE(value.empty()) << command << " " << name << "\n" << r.out;
