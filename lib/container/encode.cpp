@@ -426,7 +426,9 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
   EncodeResult result;
   result.document = input;
   gltf::Document& doc = result.document;
-  std::vector<int> refs = detail::accessor_references(doc.json);
+  // How many places use each accessor, so that a shared one is copied before it is changed.
+  const std::vector<size_t> reference_counts = gltf::accessor_reference_counts(doc.json);
+  std::vector<int> refs(reference_counts.begin(), reference_counts.end());
 
   for (const gltf::SequencePrimitive& sp : sequences) {
     const json& prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];

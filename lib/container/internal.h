@@ -96,9 +96,6 @@ void float_min_max(const float* data, size_t count, int components, json* min, j
 // The bytes of a bufferView of the document, checked against its buffer.
 std::pair<const uint8_t*, size_t> view_bytes(const gltf::Document& doc, const json& index, const std::string& where);
 
-// Number of references to each accessor from meshes, animations and skins.
-std::vector<int> accessor_references(const json& root);
-
 // The extension object of one primitive, checked against its bufferViews and the stream header.
 struct ParsedExtension {
   StreamHeader header;

@@ -144,38 +144,6 @@ std::pair<const uint8_t*, size_t> view_bytes(const gltf::Document& doc, const js
   return {buffer.data() + offset, length};
 }
 
-std::vector<int> accessor_references(const json& root) {
-  size_t n = root.contains("accessors") && root["accessors"].is_array() ? root["accessors"].size() : 0;
-  std::vector<int> refs(n, 0);
-  auto count = [&](const json& v) {
-    if (v.is_number_integer() && v.get<int64_t>() >= 0 && v.get<size_t>() < n) ++refs[v.get<size_t>()];
-  };
-  if (root.contains("meshes") && root["meshes"].is_array())
-    for (const json& mesh : root["meshes"]) {
-      if (!mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
-      for (const json& prim : mesh["primitives"]) {
-        if (prim.contains("indices")) count(prim["indices"]);
-        if (prim.contains("attributes") && prim["attributes"].is_object())
-          for (const json& v : prim["attributes"]) count(v);
-        if (prim.contains("targets") && prim["targets"].is_array())
-          for (const json& t : prim["targets"])
-            if (t.is_object())
-              for (const json& v : t) count(v);
-      }
-    }
-  if (root.contains("animations") && root["animations"].is_array())
-    for (const json& anim : root["animations"])
-      if (anim.contains("samplers") && anim["samplers"].is_array())
-        for (const json& s : anim["samplers"]) {
-          if (s.contains("input")) count(s["input"]);
-          if (s.contains("output")) count(s["output"]);
-        }
-  if (root.contains("skins") && root["skins"].is_array())
-    for (const json& skin : root["skins"])
-      if (skin.contains("inverseBindMatrices")) count(skin["inverseBindMatrices"]);
-  return refs;
-}
-
 void declare_required(json& root, const char* name) {
   for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
     if (!root.contains(key) || !root[key].is_array()) root[key] = json::array();
