@@ -84,9 +84,25 @@ PrimitiveMemory primitive_memory(const StreamHeader& h, const json& prim, const 
 }
 
 // `decoder_memory`: the cap left for the stream decoder's own working memory.
-void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptions& options, uint64_t decoder_memory) {
+// Gives the primitive its own copy of every accessor it shares with anything else (another
+// primitive, a target, a sampler): decoding rewrites them in place, and a file may legally let
+// two primitives share their POSITION or targets.
+void own_primitive_accessors(gltf::Document& doc, std::vector<size_t>& refs, json& prim, const std::string& where) {
+  auto own_members = [&](json& object, const std::string& at) {
+    for (auto it = object.begin(); it != object.end(); ++it) *it = detail::own_accessor(doc, refs, *it, at + "." + it.key());
+  };
+  if (prim.contains("attributes") && prim["attributes"].is_object()) own_members(prim["attributes"], where + ".attributes");
+  if (prim.contains("indices")) prim["indices"] = detail::own_accessor(doc, refs, prim["indices"], where + ".indices");
+  if (prim.contains("targets") && prim["targets"].is_array())
+    for (size_t t = 0; t < prim["targets"].size(); ++t)
+      if (prim["targets"][t].is_object()) own_members(prim["targets"][t], where + ".targets[" + std::to_string(t) + "]");
+}
+
+void decode_primitive(gltf::Document& doc, std::vector<size_t>& refs, size_t m, size_t p, const DecodeOptions& options,
+                      uint64_t decoder_memory) {
   json& prim = doc.json["meshes"][m]["primitives"][p];
   std::string where = doc.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+  own_primitive_accessors(doc, refs, prim, where);
   std::string ew = where + ".extensions." + kExtensionName;
   detail::ParsedExtension ext = detail::parse_extension(doc, prim["extensions"][kExtensionName], ew);
   const StreamHeader& h = ext.header;
@@ -229,7 +245,9 @@ gltf::Document decode_document(gltf::Document doc, const DecodeOptions& options)
     working = std::max(working, memory.working);
   }
   budget.take(working, "decoded frames and their morph targets");
-  for (const CompressedInfo& c : compressed) decode_primitive(doc, size_t(c.mesh), size_t(c.primitive), options, budget.left());
+  std::vector<size_t> refs = input_references;
+  for (const CompressedInfo& c : compressed)
+    decode_primitive(doc, refs, size_t(c.mesh), size_t(c.primitive), options, budget.left());
   // Draco-decoded attributes (of every primitive, static ones too) are quantized values now:
   // their declared bounds must follow.
   const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);

@@ -116,24 +116,6 @@ Encoded search_step(const MeshSequence& s, const Layers& layers, const Container
   return best;
 }
 
-// Takes over the accessor `slot` refers to for one user: the accessor itself when nothing else
-// references it, else a copy (so a shared accessor keeps its data for its other users).
-int own(gltf::Document& doc, std::vector<int>& refs, const json& slot, const std::string& where) {
-  const size_t index = index_value(slot, refs.size(), where);  // refs has one entry per accessor
-  if (refs[index] <= 1) return int(index);
-  --refs[index];
-  json copy = doc.json["accessors"][index];
-  doc.json["accessors"].push_back(copy);
-  refs.push_back(1);
-  return int(doc.json["accessors"].size() - 1);
-}
-
-int new_accessor(gltf::Document& doc, std::vector<int>& refs, int component_type, size_t count, const char* type) {
-  doc.json["accessors"].push_back({{"componentType", component_type}, {"count", count}, {"type", type}});
-  refs.push_back(1);
-  return int(doc.json["accessors"].size() - 1);
-}
-
 int quantization_bits(const std::string& name) {
   if (name == "NORMAL") return 12;
   if (name.compare(0, 9, "TEXCOORD_") == 0) return 14;
@@ -177,23 +159,23 @@ std::vector<uint32_t> primitive_indices(const gltf::Document& input, const json&
 
 // Gives the primitive its KHR_draco_mesh_compression object and strips the data of the accessors
 // Draco now carries (indices and the listed attributes).
-void attach_draco(gltf::Document& doc, std::vector<int>& refs, json& prim, const detail::DracoMesh& draco,
+void attach_draco(gltf::Document& doc, std::vector<size_t>& refs, json& prim, const detail::DracoMesh& draco,
                   const std::vector<detail::DracoAttribute>& attributes, size_t index_count, uint32_t vertex_count) {
   json ext = {{"bufferView", gltf::add_buffer_view(doc, draco.bytes.data(), draco.bytes.size(), 0)},
               {"attributes", json::object()}};
   for (size_t i = 0; i < attributes.size(); ++i) {
-    int acc = own(doc, refs, prim["attributes"][attributes[i].name], "attributes." + attributes[i].name);
+    int acc = detail::own_accessor(doc, refs, prim["attributes"][attributes[i].name], "attributes." + attributes[i].name);
     prim["attributes"][attributes[i].name] = acc;
     detail::strip_data(doc.json["accessors"][size_t(acc)]);
     ext["attributes"][attributes[i].name] = draco.unique_ids[i];
   }
   if (prim.contains("indices")) {
-    int acc = own(doc, refs, prim["indices"], "indices");
+    int acc = detail::own_accessor(doc, refs, prim["indices"], "indices");
     prim["indices"] = acc;
     detail::strip_data(doc.json["accessors"][size_t(acc)]);
   } else {
     int type = vertex_count < 255 ? 5121 : vertex_count < 65535 ? 5123 : 5125;
-    prim["indices"] = new_accessor(doc, refs, type, index_count, "SCALAR");
+    prim["indices"] = detail::new_accessor(doc, refs, type, index_count, "SCALAR");
   }
   prim["extensions"][kDracoName] = ext;
 }
@@ -202,7 +184,7 @@ std::string frame_order_name(uint32_t group_size) {
   return group_size == 1 ? "lopc" : group_size == 2 ? "lbpc" : "hier";
 }
 
-void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs,
+void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vector<size_t>& refs,
                       const gltf::SequencePrimitive& sp, const ContainerOptions& options, PrimitiveReport& report) {
   json& prim = doc.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
   const json& in_prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
@@ -258,7 +240,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 
   // POSITION: no data; the decoder fills it with frame 0 of the stream. Exact min/max of that.
   const size_t per_frame = size_t(V) * 3;
-  int pos = own(doc, refs, prim["attributes"]["POSITION"], where + ".attributes.POSITION");
+  int pos = detail::own_accessor(doc, refs, prim["attributes"]["POSITION"], where + ".attributes.POSITION");
   prim["attributes"]["POSITION"] = pos;
   json& pa = doc.json["accessors"][size_t(pos)];
   detail::strip_data(pa);
@@ -274,8 +256,8 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
     json t = in_prim["targets"][k - 1];
     t.erase("NORMAL");
     t.erase("TANGENT");
-    int acc = t.contains("POSITION") ? own(doc, refs, t["POSITION"], where + ".targets.POSITION")
-                                     : new_accessor(doc, refs, 5126, V, "VEC3");
+    int acc = t.contains("POSITION") ? detail::own_accessor(doc, refs, t["POSITION"], where + ".targets.POSITION")
+                                     : detail::new_accessor(doc, refs, 5126, V, "VEC3");
     t["POSITION"] = acc;
     for (size_t i = 0; i < per_frame; ++i) delta[i] = detail::target_delta(e.decoded[i], e.decoded[k * per_frame + i]);
     json& ta = doc.json["accessors"][size_t(acc)];
@@ -307,7 +289,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 // that its error stays within `bound`. Returns nothing (primitive untouched) when Draco cannot
 // carry it.
 std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, gltf::Document& doc,
-                                                   std::vector<int>& refs, size_t m, size_t p, double bound) {
+                                                   std::vector<size_t>& refs, size_t m, size_t p, double bound) {
   const json& in_prim = input.json["meshes"][m]["primitives"][p];
   if (!in_prim.contains("attributes") || !in_prim["attributes"].contains("POSITION")) return {};
   std::string where = input.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
@@ -370,7 +352,7 @@ std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, 
 // A weights output accessor whose every keyframe is all zeros or has exactly one weight of 1
 // (the rest 0) becomes sparse: the zeros need no bytes. Returns the bytes saved (0: unchanged).
 // `output`: the sampler's output member, an accessor of the input.
-bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs, const json& output_slot,
+bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vector<size_t>& refs, const json& output_slot,
                      uint64_t* before, uint64_t* after) {
   const int output = int(index_value(output_slot, array_size(input.json, "accessors", input.name), input.name + ": sampler output"));
   const json& a = input.json["accessors"][size_t(output)];
@@ -387,7 +369,7 @@ bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vect
   int type = w.size() <= 256 ? 5121 : w.size() <= 65536 ? 5123 : 5125;
   size_t isize = detail::component_size(type);
   if (ones.size() * (isize + 4) * 2 >= w.size() * 4) return false;  // not worth it
-  int acc = own(doc, refs, output_slot, input.name + ": sampler output");
+  int acc = detail::own_accessor(doc, refs, output_slot, input.name + ": sampler output");
   json& out = doc.json["accessors"][size_t(acc)];
   detail::strip_data(out);
   *before += w.size() * 4;
@@ -427,8 +409,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
   result.document = input;
   gltf::Document& doc = result.document;
   // How many places use each accessor, so that a shared one is copied before it is changed.
-  const std::vector<size_t> reference_counts = gltf::accessor_reference_counts(doc.json);
-  std::vector<int> refs(reference_counts.begin(), reference_counts.end());
+  std::vector<size_t> refs = gltf::accessor_reference_counts(doc.json);
 
   for (const gltf::SequencePrimitive& sp : sequences) {
     const json& prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];

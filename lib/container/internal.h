@@ -79,6 +79,16 @@ void set_float_data(gltf::Document& doc, int index, const float* data, size_t co
 // Same for data already in the accessor's component type (bytes from accessor_bytes layout).
 void set_raw_data(gltf::Document& doc, int index, const std::vector<uint8_t>& bytes, size_t count, int target);
 
+// Accessor ownership for editing a document in place. `refs` holds one reference count per
+// accessor (gltf::accessor_reference_counts, kept up to date by these calls). own_accessor returns
+// the accessor index in `slot` when nothing else references it, else a fresh copy of it (the
+// caller stores the returned index in `slot`): a primitive's data can then be rewritten without
+// changing what another primitive, target or sampler shows. Throws Error naming `where` for an
+// index out of range.
+int own_accessor(gltf::Document& doc, std::vector<size_t>& refs, const json& slot, const std::string& where);
+// A new accessor without data, referenced once.
+int new_accessor(gltf::Document& doc, std::vector<size_t>& refs, int component_type, size_t count, const char* type);
+
 // Makes the accessor JSON carry no data (bufferView, byteOffset, sparse removed).
 void strip_data(json& accessor);
 

@@ -9,6 +9,7 @@
 #include "common/error.h"
 #include "container/internal.h"
 #include "gltf/accessor.h"
+#include "gltf/json_util.h"
 
 namespace strata::container::detail {
 
@@ -76,6 +77,22 @@ float target_delta(float base, float frame) {
   float down = std::nextafter(d, -std::numeric_limits<float>::infinity());
   if (base + down == frame) return down;
   return d;
+}
+
+int own_accessor(gltf::Document& doc, std::vector<size_t>& refs, const json& slot, const std::string& where) {
+  const size_t index = gltf::detail::index_value(slot, refs.size(), where);  // refs has one entry per accessor
+  if (refs[index] <= 1) return int(index);
+  --refs[index];
+  json copy = doc.json["accessors"][index];
+  doc.json["accessors"].push_back(std::move(copy));
+  refs.push_back(1);
+  return int(doc.json["accessors"].size() - 1);
+}
+
+int new_accessor(gltf::Document& doc, std::vector<size_t>& refs, int component_type, size_t count, const char* type) {
+  doc.json["accessors"].push_back({{"componentType", component_type}, {"count", count}, {"type", type}});
+  refs.push_back(1);
+  return int(doc.json["accessors"].size() - 1);
 }
 
 void strip_data(json& accessor) {

@@ -19,6 +19,7 @@
 #include "gltf/gltf.h"
 #include "mesh/topology.h"
 #include "metrics/metrics.h"
+#include "synth/synth.h"
 
 namespace strata {
 namespace {
@@ -217,6 +218,47 @@ TEST(Container, TooManyUnreferencedVerticesIsRefusedClearly) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("3 vertices per triangle"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("unreferenced"), std::string::npos) << e.what();
+  }
+}
+
+// A file may let two compressed primitives name the same POSITION and target accessors (another
+// tool's output, or a hand edit). Decoding rewrites those accessors: each primitive must still show
+// its own stream's frames, not the last one decoded.
+TEST(Container, PrimitivesSharingAccessorsDecodeSeparately) {
+  const MeshSequence a = synth::closed_surface(2, 4);
+  MeshSequence b = a;
+  for (float& x : b.positions) x = 2.0f * x + 0.5f;
+  // Mesh 0 gets a second primitive: b's positions and deltas in accessors of its own.
+  gltf::Document doc = gltf::make_sequence_document(a);
+  doc.name = "two.glb";
+  json second = doc.json["meshes"][0]["primitives"][0];
+  const size_t per_frame = size_t(b.vertex_count) * 3;
+  second["attributes"]["POSITION"] = gltf::add_float_accessor(doc, b.positions.data(), b.vertex_count, "VEC3", true, 34962);
+  std::vector<float> delta(per_frame);
+  for (size_t k = 1; k < b.frame_count(); ++k) {
+    for (size_t i = 0; i < per_frame; ++i) delta[i] = b.positions[k * per_frame + i] - b.positions[i];
+    second["targets"][k - 1]["POSITION"] = gltf::add_float_accessor(doc, delta.data(), b.vertex_count, "VEC3", true, 34962);
+  }
+  doc.json["meshes"][0]["primitives"].push_back(second);
+  container::EncodeResult encoded = container::encode_document(doc, {});
+  ASSERT_EQ(encoded.primitives.size(), 2u);
+
+  // Make primitive 1 name primitive 0's POSITION and target accessors, as a sharing file would.
+  gltf::Document shared = encoded.document;
+  json& prims = shared.json["meshes"][0]["primitives"];
+  prims[1]["attributes"]["POSITION"] = prims[0]["attributes"]["POSITION"];
+  for (size_t t = 0; t < prims[1]["targets"].size(); ++t) prims[1]["targets"][t]["POSITION"] = prims[0]["targets"][t]["POSITION"];
+  const std::string path = scratch("shared") + "/shared.glb";
+  gltf::write_document(shared, path, container::write_options());
+
+  std::vector<gltf::SequencePrimitive> decoded =
+      gltf::extract_sequences(container::decode_document(gltf::read_document(path)));
+  ASSERT_EQ(decoded.size(), 2u);
+  const MeshSequence* expected[] = {&a, &b};
+  for (size_t i = 0; i < 2; ++i) {
+    ErrorMetrics e = compare_positions(expected[i]->positions.data(), decoded[i].sequence.positions.data(),
+                                       a.vertex_count, a.frame_count());
+    EXPECT_LE(e.max_abs, encoded.primitives[i].error_bound * (1 + 1e-5) + 1e-6) << "primitive " << i;
   }
 }
 
