@@ -56,6 +56,12 @@ struct StreamHeader {
   }
 };
 
+// The quantization step d, the one "step" that users set (--step) and see (summaries, info, bench,
+// JSON): residuals move a coordinate by at most d per lattice step and every decoded coordinate is
+// within d/2 (the header's error_bound) of the original. The header's `step` is the finer grid
+// unit that predictions keep (d / 8 from strata's encoder).
+inline double quantization_step(const StreamHeader& header) { return 2 * header.error_bound; }
+
 // A layer chunk split into its segments (views into the chunk bytes).
 struct SegmentView {
   const uint8_t* data = nullptr;

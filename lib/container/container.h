@@ -60,8 +60,9 @@ struct PrimitiveReport {
   uint32_t vertices = 0;
   uint32_t frames = 0;
   uint32_t layers = 0;
-  double step = 0;           // the stream's grid step (header.step)
-  double error_bound = 0;    // every decoded coordinate is within this of the original
+  double step = 0;           // the quantization step d (codec::quantization_step: 2 x the stream's bound)
+  double error_bound = 0;    // every coordinate a viewer shows is within this of the original
+  double stream_error_bound = 0;  // the stream header's bound (d/2), before the binary32 rounding
   double kg = 0;             // measured on the real decode
   double max_abs = 0;        // measured on the real decode
   uint64_t draco_bytes = 0;  // connectivity + static attributes

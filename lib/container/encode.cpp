@@ -40,11 +40,27 @@ std::vector<float> viewer_frames(const std::vector<float>& decoded, size_t value
   return out;
 }
 
+// The error bound as it holds for what a viewer shows: the stream's bound on the grid values
+// g * step, plus their rounding to binary32 (at most half an ulp of the largest coordinate, and
+// the binary64 product's own rounding, far below the other half ulp), plus how far base + delta
+// moves a coordinate from its decoded value (measured: target_delta makes it 0 almost everywhere).
+double shown_error_bound(double stream_bound, const std::vector<float>& decoded, const std::vector<float>& shown) {
+  float largest = 0;
+  double moved = 0;
+  for (size_t i = 0; i < decoded.size(); ++i) {
+    largest = std::max(largest, std::abs(decoded[i]));
+    moved = std::max(moved, std::abs(double(shown[i]) - double(decoded[i])));
+  }
+  const double ulp = double(std::nextafter(largest, std::numeric_limits<float>::infinity())) - double(largest);
+  return stream_bound + ulp + moved;
+}
+
 struct Encoded {
   EncodeOptions options;  // what the stream was coded with (the searched step among them)
   Stream stream;
   std::vector<float> decoded;  // all frames as the stream decodes them
   ErrorMetrics metrics;        // of what a viewer shows (base + delta) against the original
+  double shown_error_bound = 0;  // what the metrics' max_abs is guaranteed to stay within
 };
 
 Encoded run_codec(const MeshSequence& s, const Layers& layers, const EncodeOptions& o) {
@@ -56,6 +72,7 @@ Encoded run_codec(const MeshSequence& s, const Layers& layers, const EncodeOptio
   size_t per_frame = size_t(s.vertex_count) * 3;
   std::vector<float> shown = viewer_frames(e.decoded, per_frame, s.frame_count());
   e.metrics = compare_positions(s.positions.data(), shown.data(), s.vertex_count, s.frame_count());
+  e.shown_error_bound = shown_error_bound(e.stream.header.error_bound, e.decoded, shown);
   return e;
 }
 
@@ -231,7 +248,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   ext["vertexCount"] = V;
   ext["frameCount"] = F;
   ext["layerCount"] = h.layer_count;
-  ext["step"] = h.step;
+  ext["step"] = quantization_step(h);
   ext["frameOrder"] = frame_order_name(h.group_size);
   ext["groupSize"] = h.group_size;
   ext["keyframeInterval"] = h.keyframe_interval;
@@ -274,8 +291,9 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   report.vertices = V;
   report.frames = uint32_t(F);
   report.layers = h.layer_count;
-  report.step = h.step;
-  report.error_bound = h.error_bound;  // the stream's own guarantee
+  report.step = quantization_step(h);
+  report.error_bound = e.shown_error_bound;
+  report.stream_error_bound = h.error_bound;
   report.kg = e.metrics.kg;
   report.max_abs = e.metrics.max_abs;
   report.draco_bytes = draco.bytes.size();
@@ -431,7 +449,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
 
   // The error bound static primitives get: the finest of the animated ones, or the -q/--step rule.
   double bound = std::numeric_limits<double>::infinity();
-  for (const auto& r : result.primitives) bound = std::min(bound, r.error_bound);
+  for (const auto& r : result.primitives) bound = std::min(bound, r.stream_error_bound);
   if (options.compress_static && doc.json.contains("meshes")) {
     for (size_t m = 0; m < doc.json["meshes"].size(); ++m) {
       const json& mesh = input.json["meshes"][m];

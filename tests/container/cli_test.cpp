@@ -83,7 +83,7 @@ TEST_F(ContainerCli, JsonSummaryAndMaxLayer) {
   ASSERT_EQ(e.code, 0) << e.err;
   nlohmann::json j = nlohmann::json::parse(e.out);
   EXPECT_EQ(j["primitives"][0]["layers"], 3);
-  EXPECT_LE(j["max_abs"].get<double>(), j["error_bound"].get<double>() * (1 + 1e-6));
+  EXPECT_LE(j["max_abs"].get<double>(), j["error_bound"].get<double>());
   EXPECT_TRUE(fs::exists(path("c.bin")));
   Result d = run("decode " + path("c.gltf") + " -o " + path("lod.glb") + " --max-layer 2 --no-normals");
   ASSERT_EQ(d.code, 0) << d.err;

@@ -118,9 +118,9 @@ void expect_within_bounds(const std::string& input, const RoundTrip& r, double m
     const container::PrimitiveReport& p = r.encoded.primitives[i];
     ErrorMetrics a = compare_sequences(original[i].sequence, from_compressed[i].sequence);
     ErrorMetrics b = compare_sequences(original[i].sequence, from_decoded[i].sequence);
-    // The bound holds on the stream; base + delta in float may add rounding of the coordinates.
-    double slack = 1e-6 * (1 + a.max_abs);
-    EXPECT_LE(a.max_abs, p.error_bound + slack) << input << " primitive " << i;
+    // The reported bound holds as stated, binary32 rounding of what a viewer shows included.
+    EXPECT_LE(a.max_abs, p.error_bound) << input << " primitive " << i;
+    EXPECT_GE(p.error_bound, p.stream_error_bound);
     EXPECT_EQ(a.max_abs, b.max_abs);
     EXPECT_NEAR(a.kg, p.kg, 1e-9 + 1e-6 * p.kg);
     if (max_kg > 0) {
@@ -258,7 +258,7 @@ TEST(Container, PrimitivesSharingAccessorsDecodeSeparately) {
   for (size_t i = 0; i < 2; ++i) {
     ErrorMetrics e = compare_positions(expected[i]->positions.data(), decoded[i].sequence.positions.data(),
                                        a.vertex_count, a.frame_count());
-    EXPECT_LE(e.max_abs, encoded.primitives[i].error_bound * (1 + 1e-5) + 1e-6) << "primitive " << i;
+    EXPECT_LE(e.max_abs, encoded.primitives[i].error_bound) << "primitive " << i;
   }
 }
 
@@ -464,6 +464,9 @@ void real_sequence(const std::string& name, double max_bpvf) {
 TEST(ContainerRealData, Chicken) { real_sequence("chicken.glb", 4.4); }
 // The target for cow: 5.3 bpvf, one fifth of gltfpack -cc (measured 5.13, spec: Sizes).
 TEST(ContainerRealData, Cow) { real_sequence("cow.glb", 5.3); }
+// The other two sequences of the anchors (1.95 and 3.43 bpvf measured): the bound as stated on each.
+TEST(ContainerRealData, Dance) { real_sequence("dance.glb", 2.1); }
+TEST(ContainerRealData, HorseGallop) { real_sequence("horse-gallop.glb", 3.6); }
 
 }  // namespace
 }  // namespace strata

@@ -119,7 +119,7 @@ void expect_same_primitive(const MeshSequence& s, const std::vector<float>& uv, 
   ASSERT_EQ(d.vertex_count, s.vertex_count);
   EXPECT_EQ(triangle_set(d.indices), triangle_set(s.indices));
   ErrorMetrics m = compare_sequences(s, d);
-  EXPECT_LE(m.max_abs, c.encoded.primitives[0].error_bound * (1 + 1e-6) + 1e-7);
+  EXPECT_LE(m.max_abs, c.encoded.primitives[0].error_bound);
   // TEXCOORD_0 in glTF order, within Draco's 14-bit quantization.
   const json& prim = c.decoded.json["meshes"][0]["primitives"][0];
   std::vector<float> got = gltf::read_accessor_floats(c.decoded, prim["attributes"]["TEXCOORD_0"].get<int>());

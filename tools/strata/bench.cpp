@@ -106,7 +106,8 @@ void run_bench(const BenchArgs& a) {
     j["order"] = a.codec.order;
     j["group_size"] = eo.group_size;
     j["predictor"] = a.codec.predictor;
-    j["step"] = stream.header.step;
+    j["step"] = quantization_step(stream.header);
+    j["grid_unit"] = stream.header.step;
     j["target_kg"] = a.codec.target_kg > 0 ? nlohmann::json(a.codec.target_kg) : nlohmann::json();
     j["search_runs"] = search_runs;
     j["stream_bytes"] = bytes.size();
@@ -124,7 +125,7 @@ void run_bench(const BenchArgs& a) {
       std::cout << j.dump() << "\n";
     } else {
       std::cout << a.input << " mesh " << p.mesh << " primitive " << p.primitive << ": " << s.vertex_count << " vertices, "
-                << s.frame_count() << " frames, " << stream.header.layer_count << " layers, step " << stream.header.step << "\n"
+                << s.frame_count() << " frames, " << stream.header.layer_count << " layers, step " << quantization_step(stream.header) << "\n"
                 << "  stream " << bytes.size() << " bytes, " << j["bpvf"].get<double>() << " bpvf, KG " << e.kg << ", max error "
                 << e.max_abs << "\n"
                 << "  encode " << double(vf) / t_encode / 1e6 << " M vertex-frames/s, decode " << double(vf) / t_decode / 1e6

@@ -81,7 +81,8 @@ void print_summary(const DecodeArgs& a, const std::vector<container::CompressedI
       j["primitives"].push_back({{"mesh", p.info.mesh}, {"primitive", p.info.primitive}, {"vertices", p.vertices},
                                  {"all_vertices", p.info.header.vertex_count}, {"frames", p.info.header.frame_count},
                                  {"layers", p.info.header.layer_count}, {"layers_decoded", p.layers},
-                                 {"step", p.info.header.step}, {"error_bound", p.info.header.error_bound}});
+                                 {"step", quantization_step(p.info.header)}, {"grid_unit", p.info.header.step},
+                                 {"error_bound", p.info.header.error_bound}});
     std::cout << j.dump() << "\n";
     return;
   }
@@ -90,7 +91,8 @@ void print_summary(const DecodeArgs& a, const std::vector<container::CompressedI
       const StreamHeader& h = p.info.header;
       std::cout << "  mesh " << p.info.mesh << " primitive " << p.info.primitive << ": " << p.vertices << " of "
                 << h.vertex_count << " vertices, " << h.frame_count << " frames, layers 1.." << p.layers << " of "
-                << h.layer_count << ", step " << h.step << ", error bound of all layers " << h.error_bound << "\n";
+                << h.layer_count << ", step " << quantization_step(h) << ", error bound of all layers " << h.error_bound
+                << " (before binary32 rounding)\n";
     }
   // "layers 1..2 of 3" when every primitive decoded alike.
   bool alike = true;

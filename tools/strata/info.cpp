@@ -149,7 +149,9 @@ void run(const InfoArgs& args) {
         out["compression"] = {{"extension", container::kExtensionName},
                               {"layers", h.layer_count},
                               {"frames", h.frame_count},
-                              {"step", h.step},
+                              {"step", quantization_step(h)},
+                              {"grid_unit", h.step},
+                              {"error_bound", h.error_bound},
                               {"frame_order", h.group_size == 1 ? "lopc" : h.group_size == 2 ? "lbpc" : "hier"},
                               {"group_size", h.group_size},
                               {"keyframe_interval", h.keyframe_interval},
@@ -216,7 +218,8 @@ void run(const InfoArgs& args) {
       const json& c = p["compression"];
       uint64_t stream = p["bytes"]["stream"].get<uint64_t>();
       std::cout << "    " << container::kExtensionName << ": " << c["layers"] << " layers, " << c["frames"]
-                << " frames, step " << c["step"].get<double>() << ", frame order " << c["frame_order"].get<std::string>()
+                << " frames, step " << c["step"].get<double>() << " (error bound " << c["error_bound"].get<double>()
+                << " before binary32 rounding, grid unit " << c["grid_unit"].get<double>() << "), frame order " << c["frame_order"].get<std::string>()
                 << " (group " << c["group_size"] << ", key frames every " << c["keyframe_interval"] << ")"
                 << ", stream " << human_bytes(stream) << " (header " << c["header_bytes"] << " B; per layer";
       for (size_t l = 0; l < c["layer_bytes"].size(); ++l)

@@ -141,7 +141,8 @@ uint32_t strata_wasm_max_layer(const strata_wasm_decoder* d) { return d ? d->max
 uint32_t strata_wasm_group_size(const strata_wasm_decoder* d) { return d ? d->header.group_size : 0; }
 uint32_t strata_wasm_keyframe_interval(const strata_wasm_decoder* d) { return d ? d->header.keyframe_interval : 0; }
 uint32_t strata_wasm_predictor(const strata_wasm_decoder* d) { return d ? uint32_t(d->header.predictor) : 0; }
-double strata_wasm_step(const strata_wasm_decoder* d) { return d ? d->header.step : 0; }
+// The quantization step d (twice the error bound), the "step" of the CLI and the extension JSON.
+double strata_wasm_step(const strata_wasm_decoder* d) { return d ? strata::quantization_step(d->header) : 0; }
 
 // Layer l (1-based): its vertex count and chunk bytes (0 for l out of range).
 uint32_t strata_wasm_layer_vertex_count(const strata_wasm_decoder* d, uint32_t l) {

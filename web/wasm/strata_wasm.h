@@ -33,7 +33,7 @@ uint32_t strata_wasm_max_layer(const strata_wasm_decoder* d);
 uint32_t strata_wasm_group_size(const strata_wasm_decoder* d);
 uint32_t strata_wasm_keyframe_interval(const strata_wasm_decoder* d);
 uint32_t strata_wasm_predictor(const strata_wasm_decoder* d);  // 0 linear, 1 patch, 2 adaptive
-double strata_wasm_step(const strata_wasm_decoder* d);
+double strata_wasm_step(const strata_wasm_decoder* d);  // quantization step d: every coordinate within d/2
 
 // Layer l (1-based): its vertex count and chunk bytes; 0 for l out of range.
 uint32_t strata_wasm_layer_vertex_count(const strata_wasm_decoder* d, uint32_t l);
