@@ -250,6 +250,38 @@ TEST_F(ContainerCli, HelpShowsDefaultsAndBenchRunsEncodesDefaults) {
   EXPECT_NE(run("bench --error 0.05 -q 10 " + kSample).code, 0);
 }
 
+// The step the user sets is the step every tool reports (encode --json and -v, info, decode,
+// bench), and the error bound is half of it before binary32 rounding.
+TEST_F(ContainerCli, StepMeansTheSameEverywhere) {
+  const double step = 0.000562;
+  Result e = run("encode --json --step 0.000562 " + kSample + " -o " + path("c.glb"));
+  ASSERT_EQ(e.code, 0) << e.err;
+  const nlohmann::json encoded = nlohmann::json::parse(e.out);
+  for (const auto& p : encoded["primitives"]) {
+    EXPECT_DOUBLE_EQ(p["step"].get<double>(), step);
+    EXPECT_GE(p["error_bound"].get<double>(), step / 2);
+    EXPECT_LE(p["max_abs"].get<double>(), p["error_bound"].get<double>());
+  }
+  Result v = run("encode -v --step 0.000562 " + kSample + " -o " + path("v.glb"));
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_NE(v.out.find("step 0.000562,"), std::string::npos) << v.out;
+  Result i = run("info --json " + path("c.glb"));
+  ASSERT_EQ(i.code, 0) << i.err;
+  size_t compressed = 0;  // info --json: a line for the file, then one per primitive
+  std::istringstream lines(i.out);
+  for (std::string line; std::getline(lines, line);) {
+    const nlohmann::json p = nlohmann::json::parse(line);
+    if (!p.contains("compression")) continue;
+    ++compressed;
+    EXPECT_DOUBLE_EQ(p["compression"]["step"].get<double>(), step);
+    EXPECT_DOUBLE_EQ(p["compression"]["error_bound"].get<double>(), step / 2);
+  }
+  EXPECT_EQ(compressed, encoded["primitives"].size());
+  Result d = run("decode --json " + path("c.glb") + " -o " + path("d.glb"));
+  ASSERT_EQ(d.code, 0) << d.err;
+  for (const auto& p : nlohmann::json::parse(d.out)["primitives"]) EXPECT_DOUBLE_EQ(p["step"].get<double>(), step);
+}
+
 // decode says what it wrote: one line (input -> output, bytes of every file, vertices, frames,
 // layers decoded, seconds), one JSON object with --json, a line per primitive with -v.
 TEST_F(ContainerCli, DecodePrintsASummary) {
