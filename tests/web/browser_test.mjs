@@ -153,6 +153,45 @@ async function openViewer(page, base, query) {
   return summary.summary;
 }
 
+// Opens a file that must fail; returns the viewer's error message (null when it opened).
+async function openViewerError(page, base, query) {
+  await page.goto(`${base}web/viewer/?${query}`, { waitUntil: 'load' });
+  return page.evaluate(async () => {
+    try {
+      await window.strataViewer.ready;
+      return null;
+    } catch {
+      return window.strataViewer.error;
+    }
+  });
+}
+
+// Every vertex of frames 0, the middle and the last projects inside the camera's view: the camera
+// frames the animation, not frame 0 only. Frame k is POSITION + morph target k-1 (relative).
+async function checkFramesInView(page, label, frameCount) {
+  const r = await page.evaluate((F) => {
+    const s = window.strataViewer;
+    const m = s.morphMesh;
+    if (!m) return { ok: false, why: 'no morph mesh' };
+    const V3 = s.camera.position.constructor;
+    const base = s.geometryArray(0);
+    m.updateMatrixWorld(true);
+    s.camera.updateMatrixWorld(true);
+    let worst = 0;
+    for (const k of [...new Set([0, F >> 1, F - 1])]) {
+      const delta = k ? s.geometryArray(k) : null;
+      for (let i = 0; i < base.length; i += 3) {
+        const v = new V3(base[i], base[i + 1], base[i + 2]);
+        if (delta) v.add(new V3(delta[i], delta[i + 1], delta[i + 2]));
+        v.applyMatrix4(m.matrixWorld).project(s.camera);
+        worst = Math.max(worst, Math.abs(v.x), Math.abs(v.y));
+      }
+    }
+    return { ok: worst <= 1, why: `largest |NDC| ${worst.toFixed(3)}` };
+  }, frameCount);
+  check(r.ok, `${label}: frames 0, middle and last are all inside the view (${r.why})`);
+}
+
 function speed(label, p) {
   const decoded = p.layerVertices.slice(0, p.maxLayer).reduce((a, b) => a + b, 0) * p.frameCount;
   console.log(`chromium wasm ${label}: decode ${(decoded / p.wasmDecodeMs / 1e3).toFixed(2)} M vertex-frames/s ` +
@@ -204,6 +243,7 @@ try {
       if (summary.primitives.length === 0) continue;
       speed(label, summary.primitives[0]);
       await checkGeometry(page, label, reference, g.vertexCount, g.frameCount);
+      if (worker === '0') await checkFramesInView(page, label, g.frameCount);
       await checkAdvances(page, label);
       if (worker === '0') await checkScreenshot(page, label, null);
     }
@@ -212,6 +252,42 @@ try {
     check(summary.primitives[0] && summary.primitives[0].maxLayer === 1, `${g.name}: maxLayer=1 decodes the base layer only`);
   }
   check(raw.length + glbs.length > 0, `${raw.length} raw stream(s) and ${glbs.length} glTF file(s) tested`);
+
+  // The viewer's manners (cases from web_test.cpp's write_viewer_cases).
+  const viewerPath = path.join(dir, 'viewer.json');
+  if (existsSync(viewerPath)) {
+    const v = JSON.parse(readFileSync(viewerPath, 'utf8'));
+    const cloth = glbs.find((g) => g.name === 'cloth.glb');
+    // A .gltf in a subfolder: its .bin resolves against the file's URL, not the page's.
+    let summary = await openViewer(page, base, `url=/data/${v.gltf}`);
+    check(summary.primitives.length === 1, `${v.gltf}: opened with its .bin from its own folder`);
+    if (cloth) await checkGeometry(page, v.gltf, floatsOf(path.join(dir, cloth.reference)), cloth.vertexCount, cloth.frameCount);
+    // Two animations: a picker, one clip at a time, the URL or the picker choose which.
+    summary = await openViewer(page, base, `url=/data/${v.twoClips}`);
+    let clips = await page.evaluate(() => ({ names: window.strataViewer.clips, playing: window.strataViewer.playing(),
+      picker: document.getElementById('clip').options.length }));
+    check(summary.animations === 2 && clips.picker === 2, `${v.twoClips}: a picker with ${clips.picker} animations`);
+    check(JSON.stringify(clips.playing) === '["first"]', `${v.twoClips}: only the first clip plays (${clips.playing})`);
+    await page.evaluate(() => window.strataViewer.playClip(1));
+    clips = await page.evaluate(() => ({ playing: window.strataViewer.playing() }));
+    check(JSON.stringify(clips.playing) === '["second"]', `${v.twoClips}: the picker switches to the second clip (${clips.playing})`);
+    await openViewer(page, base, `url=/data/${v.twoClips}&clip=second`);
+    clips = await page.evaluate(() => ({ playing: window.strataViewer.playing() }));
+    check(JSON.stringify(clips.playing) === '["second"]', `${v.twoClips}: clip=second in the URL plays it (${clips.playing})`);
+    // A plain morph-target file (no extension): the camera frames its targets too.
+    if (cloth) {
+      await openViewer(page, base, `url=/data/${v.plain}`);
+      await checkFramesInView(page, v.plain, cloth.frameCount);
+    }
+    // Broken files: a message that names the file and says what is wrong, not a typed-array error.
+    for (const name of v.broken) {
+      const message = await openViewerError(page, base, `url=/data/${name}`);
+      check(message !== null && message.includes(name) && /cut short|not a glTF file/.test(message) && !/typed array/i.test(message),
+            `${name}: "${message}"`);
+    }
+    const missing = await openViewerError(page, base, 'url=/data/no-such-file.glb');
+    check(missing !== null && /not found/.test(missing), `a missing file: "${missing}"`);
+  }
 } catch (e) {
   console.log(`FAIL ${e.stack || e}`);
   ++failures;

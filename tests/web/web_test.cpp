@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -318,6 +319,40 @@ bool write_glb_case(const std::string& dir, const std::string& input, const std:
   return true;
 }
 
+// Files for the viewer's manners (browser_test.mjs, "viewer" checks), listed in viewer.json: a
+// .gltf in a subfolder whose .bin must resolve against the file's URL (not the page's), a file with
+// two animations for the clip picker, the plain decoded file (no extension) for the framing of
+// morph targets, and two broken files that must get a message a person understands.
+bool write_viewer_cases(const std::string& dir, const std::string& glb, const std::string& decoded, std::string* why) {
+  const std::string cli = std::string(STRATA_BINARY_DIR) + "/bin/strata";
+  std::filesystem::create_directories(dir + "/sub");
+  RunResult r = run(cli + " encode " + source("samples/cloth.glb") + " -o " + dir + "/sub/cloth-sep.gltf");
+  if (r.status != 0) {
+    *why = "strata encode to .gltf: " + r.output;
+    return false;
+  }
+  // Two clips: the file's one, and a copy under another name.
+  std::ifstream in(dir + "/sub/cloth-sep.gltf");
+  nlohmann::json two = nlohmann::json::parse(in);
+  two["animations"][0]["name"] = "first";
+  nlohmann::json second = two["animations"][0];
+  second["name"] = "second";
+  two["animations"].push_back(second);
+  const std::string text = two.dump();
+  write_file(dir + "/sub/two-clips.gltf", text.data(), text.size());
+  // A GLB cut short (an interrupted download) and a text file named .glb.
+  std::ifstream whole(glb, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(whole)), std::istreambuf_iterator<char>());
+  write_file(dir + "/truncated.glb", bytes.data(), std::min<size_t>(bytes.size(), 399));
+  const std::string notes = "these are my notes, not a model\n";
+  write_file(dir + "/notes.glb", notes.data(), notes.size());
+  const std::string list = "{\"gltf\":\"sub/cloth-sep.gltf\",\"twoClips\":\"sub/two-clips.gltf\",\"plain\":\"" +
+                           std::filesystem::path(decoded).filename().string() +
+                           "\",\"broken\":[\"truncated.glb\",\"notes.glb\"]}\n";
+  write_file(dir + "/viewer.json", list.data(), list.size());
+  return true;
+}
+
 // The viewer page in headless Chromium: the raw streams written above (and the .glb cases, once
 // written) decode to the native bytes, play, and render. Skips only when chromium or
 // playwright-core is not installed (the script exits 77).
@@ -339,6 +374,8 @@ TEST(WebBrowser, ViewerDecodesPlaysAndRenders) {
     std::printf("no STRATA_morph_compression files tested: %s\n", why.c_str());
   }
   write_file(dir + "/glb.jsonl", glbs.data(), glbs.size());
+  std::filesystem::remove(dir + "/viewer.json");
+  if (!glbs.empty() && !write_viewer_cases(dir, dir + "/cloth.glb", dir + "/cloth.decoded.glb", &why)) ADD_FAILURE() << why;
   const RunResult r = run("node " + source("tests/web/browser_test.mjs") + " " + dir + " " + dir + "/screenshot.png");
   std::printf("%s", r.output.c_str());
   if (r.status == 77) GTEST_SKIP() << r.output;

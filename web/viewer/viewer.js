@@ -3,16 +3,20 @@
 // time and vertex-frames per second.
 //
 // URL parameters:
-//   url=FILE.glb          the file to open
+//   url=FILE.glb|.gltf    the file to open (a .gltf's buffers and images resolve against its URL)
+//   clip=NAME|INDEX       the animation to play first (the panel's picker switches; default: the first)
 //   maxLayer=l            decode layers 1..l only (coarse preview); 0 = all
 //   worker=auto|1|0       decode in a Web Worker (auto: for large primitives)
 //   stream=S&indices=I&vertices=V   a raw strata stream S over the u32 triangle list I (V vertices):
 //                         the decoder without the container (debugging, and the browser test)
 //
+// The file picker takes a .glb, or a .gltf together with the files it references (select them all).
+//
 // window.strataViewer exposes the state for scripts (tests/web/browser_test.mjs):
 //   ready (a promise of the summary), summary, error, frame(), framePositions(k) (the decoded frame k
 //   of the first compressed primitive, when it was kept), geometryArray(k) (its POSITION for k = 0,
-//   else morph target k-1), and the three.js objects.
+//   else morph target k-1), clips (names), playClip(i), playing() (names of the running actions),
+//   viewBox (the world box the camera frames), and the three.js objects.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
@@ -26,6 +30,7 @@ const statsTable = document.getElementById('stats');
 const errorBox = document.getElementById('error');
 const maxLayerInput = document.getElementById('maxLayer');
 const playBox = document.getElementById('play');
+const clipSelect = document.getElementById('clip');
 maxLayerInput.value = params.get('maxLayer') || '0';
 
 const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
@@ -47,12 +52,14 @@ const state = {
   frame: () => currentFrame(),
   framePositions: (k) => framePositions(k),
   geometryArray: (k) => geometryArray(k),
+  clips: [], playClip: (i) => playClip(i), playing: () => playingClips(), viewBox: null,
   renderer, scene, camera,
 };
 window.strataViewer = state;
 
 function showError(e) {
   state.error = e && e.message ? e.message : String(e);
+  statsTable.textContent = '';
   errorBox.textContent = state.error;
   console.error(e);
 }
@@ -112,26 +119,41 @@ function showSummary(s) {
   row('load time', `${s.loadMs.toFixed(1)} ms`);
 }
 
-// Frames the camera on the whole animation: the box of every decoded frame when the frames were
-// kept (mesh sequences travel far from their frame 0), else the object's bounds.
+// The local box of a flat xyz array, optionally offset by a base array (relative morph targets).
+function boxOf(values, base) {
+  const min = [Infinity, Infinity, Infinity];
+  const max = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < values.length; i += 3) {
+    for (let a = 0; a < 3; ++a) {
+      const x = values[i + a] + (base ? base[i + a] : 0);
+      if (x < min[a]) min[a] = x;
+      if (x > max[a]) max[a] = x;
+    }
+  }
+  return new THREE.Box3(new THREE.Vector3(...min), new THREE.Vector3(...max));
+}
+
+// Frames the camera on the whole animation, not frame 0 (a walking chicken leaves the view of its
+// first frame): every mesh's base and each of its morph targets at full weight, in world space;
+// the decoded frames themselves when they were kept. Skinned motion is not followed (its bounds
+// need the clip sampled), the bind pose is.
 function frameObject(object) {
   const box = new THREE.Box3();
-  if (state.frames) {
-    const f = state.frames;
-    const min = [Infinity, Infinity, Infinity];
-    const max = [-Infinity, -Infinity, -Infinity];
-    for (let i = 0; i < f.length; i += 3) {
-      for (let a = 0; a < 3; ++a) {
-        const x = f[i + a];
-        if (x < min[a]) min[a] = x;
-        if (x > max[a]) max[a] = x;
-      }
+  object.updateMatrixWorld(true);
+  object.traverse((o) => {
+    if (!o.isMesh || !o.geometry.attributes.position) return;
+    const g = o.geometry;
+    const base = g.attributes.position.array;
+    const parts = [boxOf(base, null)];
+    if (o === state.morphMesh && state.frames) {
+      parts.push(boxOf(state.frames, null));
+    } else {
+      for (const t of g.morphAttributes.position || []) parts.push(boxOf(t.array, g.morphTargetsRelative ? base : null));
     }
-    object.updateMatrixWorld(true);
-    box.set(new THREE.Vector3(...min), new THREE.Vector3(...max)).applyMatrix4(state.morphMesh.matrixWorld);
-  } else {
-    box.setFromObject(object);
-  }
+    for (const b of parts) if (!b.isEmpty()) box.union(b.applyMatrix4(o.matrixWorld));
+  });
+  if (box.isEmpty()) box.setFromObject(object);
+  state.viewBox = box.isEmpty() ? null : { min: box.min.toArray(), max: box.max.toArray() };
   const size = box.getSize(new THREE.Vector3()).length() || 1;
   const center = box.getCenter(new THREE.Vector3());
   controls.target.copy(center);
@@ -157,6 +179,21 @@ function prepareMaterials(object) {
   });
 }
 
+// One clip plays at a time (a character's walk, run and idle clips played together are noise);
+// the picker switches.
+let clipActions = [];
+function playClip(i) {
+  clipActions.forEach((action, j) => {
+    if (j === i) action.reset().play();
+    else action.stop();
+  });
+  clipSelect.value = String(i);
+}
+
+function playingClips() {
+  return clipActions.filter((a) => a.isRunning()).map((a) => a.getClip().name);
+}
+
 function setRoot(object, animations) {
   if (state.root) scene.remove(state.root);
   state.root = object;
@@ -166,21 +203,88 @@ function setRoot(object, animations) {
   if (!state.morphMesh) state.frames = null;
   frameObject(object);
   state.mixer = new THREE.AnimationMixer(object);
-  for (const clip of animations) state.mixer.clipAction(clip).play();
+  clipActions = animations.map((clip) => state.mixer.clipAction(clip));
+  state.clips = animations.map((clip, i) => clip.name || `animation ${i}`);
+  clipSelect.textContent = '';
+  state.clips.forEach((name, i) => clipSelect.add(new Option(name, String(i))));
+  clipSelect.parentElement.style.display = animations.length > 1 ? '' : 'none';
+  const wanted = params.get('clip');
+  const byName = wanted === null ? -1 : state.clips.indexOf(wanted);
+  const first = byName >= 0 ? byName : Math.min(Math.max(Number(wanted) || 0, 0), Math.max(animations.length - 1, 0));
+  if (animations.length) playClip(first);
   timer.reset();
 }
 
-async function loadGlb(buffer, name) {
+// Says what is wrong with a file the way a person reads it, before three.js reports a typed-array
+// length: not glTF at all, a GLB cut short, a GLB whose JSON chunk is damaged.
+function glbProblem(buffer, name) {
+  const bytes = new Uint8Array(buffer);
+  const view = new DataView(buffer);
+  const isGlb = bytes.length >= 4 && view.getUint32(0, true) === 0x46546c67;  // 'glTF'
+  if (!isGlb) {
+    const text = new TextDecoder().decode(bytes.subarray(0, 64)).trimStart();
+    if (text.startsWith('{')) return null;  // .gltf JSON: the loader reports its own problems
+    return `${name} is not a glTF file: it is neither a binary glTF (.glb starts with "glTF") nor glTF JSON`;
+  }
+  if (bytes.length < 20) return `${name} is cut short: ${bytes.length} bytes, a GLB header alone is 20`;
+  const version = view.getUint32(4, true);
+  if (version !== 2) return `${name} is glTF version ${version}; this viewer reads glTF 2.0`;
+  const declared = view.getUint32(8, true);
+  if (declared > bytes.length) return `${name} is cut short: its header says ${declared} bytes, the file has ${bytes.length} (an incomplete download?)`;
+  const jsonLength = view.getUint32(12, true);
+  if (view.getUint32(16, true) !== 0x4e4f534a) return `${name} is damaged: its first chunk is not the JSON chunk`;
+  if (20 + jsonLength > bytes.length) return `${name} is cut short inside its JSON chunk (${jsonLength} bytes declared, ${bytes.length - 20} present)`;
+  try {
+    JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + jsonLength)));
+  } catch (e) {
+    return `${name} is damaged: its JSON chunk does not parse (${e.message})`;
+  }
+  return null;
+}
+
+// An error of the loader or the decoder, in words: which file, what kind of problem, the details.
+function friendlyError(e, name) {
+  const message = e && e.message ? e.message : String(e);
+  if (e && e.name === 'StrataError') return new Error(`${name}: its STRATA_morph_compression data is damaged or unsupported: ${message}`);
+  if (/typed array|offset is out of bounds|out of range|Invalid|Unexpected/i.test(message)) {
+    return new Error(`${name} could not be read: the file is damaged or refers to data it does not contain (${message})`);
+  }
+  return new Error(`${name}: ${message}`);
+}
+
+// `base`: the URL that the file's relative URIs (a .gltf's .bin and images) resolve against;
+// `files`: picked files by name, for a .gltf opened from the file picker with its resources.
+async function loadGlb(buffer, name, base = '', files = null) {
   const t0 = performance.now();
+  const problem = glbProblem(buffer, name);
+  if (problem) throw new Error(problem);
   const maxLayer = Number(maxLayerInput.value) || 0;
   const worker = params.get('worker') === '1' ? true : params.get('worker') === '0' ? false : 'auto';
-  const loader = new GLTFLoader();
+  const manager = new THREE.LoadingManager();
+  const blobs = [];
+  if (files) {
+    manager.setURLModifier((url) => {
+      const file = files.get(decodeURIComponent(url.split('/').pop()));
+      if (!file) return url;
+      const blob = URL.createObjectURL(file);
+      blobs.push(blob);
+      return blob;
+    });
+  }
+  const loader = new GLTFLoader(manager);
   const draco = new DRACOLoader().setDecoderPath('/node_modules/three/examples/jsm/libs/draco/gltf/');
   loader.setDRACOLoader(draco);
   let plugin = null;
   loader.register((parser) => (plugin = new StrataPlugin(parser, { maxLayer, worker, keepFrames: true })));
-  const gltf = await loader.parseAsync(buffer, '');
-  draco.dispose();
+  let gltf;
+  try {
+    gltf = await loader.parseAsync(buffer, base);
+  } catch (e) {
+    throw friendlyError(e, name);
+  } finally {
+    draco.dispose();
+    for (const b of blobs) URL.revokeObjectURL(b);
+  }
   const kept = plugin.stats.find((p) => p.frames);
   state.frames = kept ? kept.frames : null;
   state.vertexCount = kept ? kept.vertexCount : 0;
@@ -248,8 +352,13 @@ function streamHeaderBytes(s) {
 }
 
 async function fetchBytes(url) {
-  const response = await fetch(url);
-  if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
+  let response;
+  try {
+    response = await fetch(url);
+  } catch (e) {
+    throw new Error(`${url} could not be fetched (${e.message}): is the address right, and does the server allow it?`);
+  }
+  if (!response.ok) throw new Error(`${url} could not be fetched: the server answered HTTP ${response.status}${response.status === 404 ? ' (not found)' : ''}`);
   return response.arrayBuffer();
 }
 
@@ -272,13 +381,16 @@ function open(loading) {
 let reload = null;
 
 document.getElementById('file').addEventListener('change', (event) => {
-  const file = event.target.files[0];
+  const picked = Array.from(event.target.files);
+  const file = picked.find((f) => /\.(glb|gltf)$/i.test(f.name)) || picked[0];
   if (!file) return;
+  const others = new Map(picked.filter((f) => f !== file).map((f) => [f.name, f]));
   const bytes = file.arrayBuffer();
-  reload = () => open(bytes.then((buffer) => loadGlb(buffer, file.name)));
+  reload = () => open(bytes.then((buffer) => loadGlb(buffer, file.name, '', others)));
   reload();
 });
 maxLayerInput.addEventListener('change', () => reload && reload());
+clipSelect.addEventListener('change', () => playClip(Number(clipSelect.value)));
 
 if (params.get('stream')) {
   reload = () => open(loadRaw(params.get('stream'), params.get('indices'), Number(params.get('vertices'))));
@@ -286,7 +398,8 @@ if (params.get('stream')) {
 } else if (params.get('url')) {
   const url = params.get('url');
   const bytes = fetchBytes(url);
-  reload = () => open(bytes.then((buffer) => loadGlb(buffer, url)));
+  const base = THREE.LoaderUtils.extractUrlBase(new URL(url, location.href).href);
+  reload = () => open(bytes.then((buffer) => loadGlb(buffer, url, base)));
   reload();
 } else {
   state.ready = Promise.resolve(null);
