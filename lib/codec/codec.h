@@ -64,6 +64,15 @@ class SequenceDecoder {
   // Same, as grid integers (V*3).
   bool next_grid(int32_t* grid, uint32_t* frame_index);
 
+  // Makes the next call of next() / next_grid() return frame `frame` (< frame_count), exactly the
+  // bytes a sequential decode gives it. Segments share nothing (frame_order.h), so the decoder
+  // restarts at the first coded frame of the segment holding `frame` and decodes, in coding order,
+  // the frames coded before it there: a cold seek costs at most one segment (the whole sequence
+  // when the stream has a single segment, keyframe_interval 0). Seeking within the segment being
+  // decoded, forward, continues without restarting. Throws Error for a frame out of range; a
+  // decoder that threw while decoding may be seeked again (it restarts from clean state).
+  void seek(uint32_t frame);
+
   // Largest number of bytes the decoder's own buffers (frame slots, local-frame memos, models,
   // frame order) have held so far: its working memory for a streamed decode.
   size_t peak_working_bytes() const;

@@ -156,6 +156,21 @@ struct SequenceDecoder::State {
     return b;
   }
 
+  // Forgets every decoded frame and restarts coding at the first frame of segment `seg`; the
+  // display frames before `display` count as shown (decoded only as references, then released).
+  void restart(uint32_t seg, uint32_t display) {
+    free_slots.clear();
+    for (size_t i = 0; i < slots.size(); ++i) free_slots.push_back(int32_t(slots.size() - 1 - i));
+    std::fill(slot_of.begin(), slot_of.end(), -1);
+    live.clear();
+    for (uint32_t f = 0; f < header.frame_count; ++f) emitted[f] = f < display ? 1 : 0;
+    next_coded = size_t(std::lower_bound(order.begin(), order.end(), seg,
+                                         [](const CodedFrame& cf, uint32_t s) { return cf.segment < s; }) -
+                        order.begin());
+    open_segment = -1;  // open() gives every layer fresh models at the segment's start
+    next_display = display;
+  }
+
   void release() {
     for (size_t i = 0; i < live.size();) {
       const uint32_t fr = live[i];
@@ -234,13 +249,35 @@ const std::vector<int32_t>* SequenceDecoder::advance(uint32_t* frame_index) {
   State& s = *state_;
   if (s.next_display >= s.header.frame_count) return nullptr;
   const uint32_t d = s.next_display;
-  while (s.slot_of[d] < 0) s.decode_one();
+  // Frames a seek skipped count as shown: release them as soon as their last reader is decoded.
+  while (s.slot_of[d] < 0) {
+    s.decode_one();
+    s.release();
+  }
   const std::vector<int32_t>* slot = &s.slots[size_t(s.slot_of[d])];
   if (frame_index) *frame_index = d;
   s.emitted[d] = 1;
   ++s.next_display;
   s.release();
   return slot;
+}
+
+void SequenceDecoder::seek(uint32_t frame) {
+  State& s = *state_;
+  require(frame < s.header.frame_count,
+          "seek to frame " + std::to_string(frame) + " of " + std::to_string(s.header.frame_count) + " frames");
+  const uint32_t seg = s.header.keyframe_interval == 0 ? 0 : frame / s.header.keyframe_interval;
+  // Forward within the segment being decoded: the frames up to `frame` that are still needed are
+  // held or not yet coded, so the sequential state serves (display order only moves on).
+  const bool forward = int32_t(seg) == s.open_segment && frame >= s.next_display && s.next_coded < s.order.size() &&
+                       s.order[s.next_coded].segment == seg;
+  if (forward) {
+    for (uint32_t f = s.next_display; f < frame; ++f) s.emitted[f] = 1;
+    s.next_display = frame;
+    s.release();
+    return;
+  }
+  s.restart(seg, frame);
 }
 
 bool SequenceDecoder::next_grid(int32_t* grid, uint32_t* frame_index) {

@@ -367,3 +367,58 @@ TEST(Codec, SeamCopiesStayCoincident) {
     expect_within_half_step(s, decode_sequence(stream, layers, stream.header.layer_count), step_for_bits(s, 8));
   }
 }
+
+// seek(k) then next() gives frame k with the bytes of a sequential decode, from a cold decoder
+// and in any sequence of jumps (back, forward within a segment, into other segments, repeated),
+// for every frame order, with and without key frames, and on a layer prefix.
+TEST(Codec, SeekGivesTheSequentialFrames) {
+  MeshSequence s = synth::closed_surface(2, 37);
+  Layers layers = layers_of(s, 4);
+  const size_t n = size_t(s.vertex_count) * 3;
+  for (Case c : {Case{1, 0, PredictorMode::adaptive}, Case{2, 0, PredictorMode::adaptive}, Case{16, 0, PredictorMode::adaptive},
+                 Case{8, 10, PredictorMode::adaptive}, Case{4, 7, PredictorMode::patch}, Case{1, 5, PredictorMode::linear}}) {
+    EncodeOptions o;
+    o.bits = 10;
+    o.group_size = c.group;
+    o.keyframe_interval = c.key;
+    o.predictor = c.predictor;
+    const Stream stream = encode_sequence(s, layers, o);
+    std::vector<ChunkView> chunks;
+    for (const auto& chunk : stream.layer_chunks) chunks.push_back({chunk.data(), chunk.size()});
+    for (uint32_t max_layer : {4u, 2u}) {
+      const std::vector<float> all = decode_sequence(stream, layers, max_layer);
+      auto expect_frame = [&](SequenceDecoder& d, uint32_t k, const char* how) {
+        std::vector<float> frame(n);
+        uint32_t index = 0;
+        ASSERT_TRUE(d.next(frame.data(), &index)) << how << " " << k;
+        ASSERT_EQ(index, k) << how;
+        ASSERT_EQ(0, std::memcmp(frame.data(), all.data() + size_t(k) * n, n * sizeof(float)))
+            << how << " frame " << k << " group " << c.group << " key " << c.key << " layers " << max_layer;
+      };
+      size_t sequential_peak = 0;
+      {
+        SequenceDecoder d(stream.header, chunks, layers, max_layer);
+        std::vector<float> frame(n);
+        while (d.next(frame.data(), nullptr)) {
+        }
+        sequential_peak = d.peak_working_bytes();
+      }
+      for (uint32_t k = 0; k < 37; ++k) {  // cold: a new decoder, one seek
+        SequenceDecoder d(stream.header, chunks, layers, max_layer);
+        d.seek(k);
+        expect_frame(d, k, "cold seek");
+        if (k + 1 < 37) expect_frame(d, k + 1, "next after seek");
+        // The frames skipped are released as they are done with, as in a sequential decode.
+        EXPECT_LE(d.peak_working_bytes(), sequential_peak) << "seek to " << k;
+      }
+      // One decoder, a scrub: jumps in every direction, each followed by two frames.
+      SequenceDecoder d(stream.header, chunks, layers, max_layer);
+      for (uint32_t k : {20u, 3u, 3u, 30u, 31u, 0u, 36u, 12u, 13u, 16u, 9u, 35u}) {
+        d.seek(k);
+        expect_frame(d, k, "scrub");
+        if (k + 1 < 37) expect_frame(d, k + 1, "scrub then next");
+      }
+      EXPECT_THROW(d.seek(37), Error);
+    }
+  }
+}

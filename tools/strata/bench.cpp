@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "codec/codec.h"
+#include "codec/frame_order.h"
 #include "codec_options.h"
 #include "command.h"
 #include "container/container.h"
@@ -79,16 +80,41 @@ void run_bench(const BenchArgs& a) {
     }
     const std::vector<uint8_t> bytes = serialize(stream);
     // A streamed decode (one output frame buffer): the decoder's own peak working memory.
+    std::vector<ChunkView> chunks;
+    for (const auto& c : stream.layer_chunks) chunks.push_back({c.data(), c.size()});
     size_t streamed_peak = 0;
     {
-      std::vector<ChunkView> chunks;
-      for (const auto& c : stream.layer_chunks) chunks.push_back({c.data(), c.size()});
       SequenceDecoder decoder(stream.header, chunks, layers, stream.header.layer_count);
       std::vector<float> frame(size_t(s.vertex_count) * 3);
       uint32_t index = 0;
       while (decoder.next(frame.data(), &index)) {
       }
       streamed_peak = decoder.peak_working_bytes();
+    }
+    // Random access: a cold seek (a new decoder, seek, one frame) to the frame whose seek decodes
+    // the most frames (the one coded last in its segment), against decoding the whole sequence.
+    const std::vector<CodedFrame> order = coding_order(stream.header.frame_count, stream.header.group_size,
+                                                       stream.header.keyframe_interval);
+    uint32_t worst_frame = 0;
+    size_t worst_cost = 0, segment_start = 0;
+    for (size_t i = 0; i < order.size(); ++i) {
+      if (i == 0 || order[i].segment != order[i - 1].segment) segment_start = i;
+      if (i - segment_start + 1 > worst_cost) {
+        worst_cost = i - segment_start + 1;
+        worst_frame = order[i].frame;
+      }
+    }
+    double cpu_seek = 1e30;
+    {
+      std::vector<float> frame(size_t(s.vertex_count) * 3);
+      for (int r = 0; r < a.repeat; ++r) {
+        const double c0 = thread_cpu_seconds();
+        SequenceDecoder decoder(stream.header, chunks, layers, stream.header.layer_count);
+        decoder.seek(worst_frame);
+        uint32_t index = 0;
+        decoder.next(frame.data(), &index);
+        cpu_seek = std::min(cpu_seek, thread_cpu_seconds() - c0);
+      }
     }
     ErrorMetrics e = compare_positions(s.positions.data(), decoded.data(), s.vertex_count, s.frame_count());
     nlohmann::json j;
@@ -121,6 +147,11 @@ void run_bench(const BenchArgs& a) {
     j["encode_cpu_vertex_frames_per_second"] = double(vf) / cpu_encode;
     j["decode_cpu_vertex_frames_per_second"] = double(vf) / cpu_decode;
     j["streamed_decode_peak_bytes"] = streamed_peak;
+    j["keyframe_interval"] = stream.header.keyframe_interval;
+    j["seek_worst_frame"] = worst_frame;
+    j["seek_worst_decoded_frames"] = worst_cost;
+    j["seek_worst_cpu_seconds"] = cpu_seek;
+    j["seek_worst_fraction_of_decode"] = cpu_seek / cpu_decode;
     if (a.json) {
       std::cout << j.dump() << "\n";
     } else {
@@ -133,7 +164,9 @@ void run_bench(const BenchArgs& a) {
                 << "  per CPU second of the thread: encode " << double(vf) / cpu_encode / 1e6 << ", decode "
                 << double(vf) / cpu_decode / 1e6 << " M vertex-frames/s\n"
                 << "  streamed decode working memory " << streamed_peak / 1024 << " KiB (" << double(streamed_peak) / s.vertex_count
-                << " bytes per vertex)\n";
+                << " bytes per vertex)\n"
+                << "  cold seek to frame " << worst_frame << " (the worst: " << worst_cost << " frames decoded) "
+                << 1e3 * cpu_seek << " ms CPU, " << 100 * cpu_seek / cpu_decode << "% of the whole decode\n";
     }
   }
 }
