@@ -112,9 +112,36 @@ bool harmless_extension(const std::string& name) {
   return name.compare(0, 14, "KHR_materials_") == 0;
 }
 
-}  // namespace
+// Throws Error when the document requires an extension that changes how positions and indices
+// are read and that strata does not understand.
+void require_readable_geometry(const Document& doc) {
+  const json* required = member(doc.json, "extensionsRequired");
+  if (!required) return;
+  require(required->is_array(), doc.name + ": extensionsRequired must be an array");
+  for (const json& e : *required) {
+    require(e.is_string(), doc.name + ": extensionsRequired holds a non-string");
+    const std::string& name = e.get_ref<const std::string&>();
+    require(harmless_extension(name),
+            doc.name + ": requires extension " + name + ", which strata cannot decode (geometry would be wrong)");
+  }
+}
 
-namespace {
+// The triangle list of a mode-4 primitive with `v` vertices: its indices, or 0,1,2,... without
+// them; checked (a whole number of triangles, every index below v).
+std::vector<uint32_t> triangle_indices(const Document& doc, const json& prim, size_t v, const std::string& pw) {
+  std::vector<uint32_t> indices;
+  if (member(prim, "indices")) {
+    indices = read_indices(doc, int(get_index(prim, "indices", array_size(doc.json, "accessors", doc.name), pw)));
+  } else {
+    indices.resize(v);
+    for (size_t i = 0; i < v; ++i) indices[i] = uint32_t(i);
+  }
+  require(indices.size() % 3 == 0, pw + ": index count " + std::to_string(indices.size()) + " is not a multiple of 3");
+  for (size_t i = 0; i < indices.size(); ++i)
+    require(indices[i] < v, pw + ": index " + std::to_string(indices[i]) + " at position " + std::to_string(i) +
+                                " is out of range (vertex count " + std::to_string(v) + ")");
+  return indices;
+}
 
 // A primitive extract_sequences makes a sequence of, with its declared size (nothing read yet).
 struct SequenceCandidate {
@@ -125,15 +152,7 @@ struct SequenceCandidate {
 
 std::vector<SequenceCandidate> sequence_candidates(const Document& doc) {
   const json& root = doc.json;
-  if (const json* required = member(root, "extensionsRequired")) {
-    require(required->is_array(), doc.name + ": extensionsRequired must be an array");
-    for (const json& e : *required) {
-      require(e.is_string(), doc.name + ": extensionsRequired holds a non-string");
-      const std::string& name = e.get_ref<const std::string&>();
-      require(harmless_extension(name), doc.name + ": requires extension " + name +
-                                            ", which strata cannot decode (geometry would be wrong)");
-    }
-  }
+  require_readable_geometry(doc);
   std::vector<SequenceCandidate> out;
   size_t meshes = array_size(root, "meshes", doc.name);
   size_t accessors = array_size(root, "accessors", doc.name);
@@ -170,6 +189,36 @@ std::vector<SequenceCandidate> sequence_candidates(const Document& doc) {
 }
 
 }  // namespace
+
+MeshSequence first_triangle_mesh(const Document& doc) {
+  require_readable_geometry(doc);
+  const json& root = doc.json;
+  const size_t meshes = array_size(root, "meshes", doc.name);
+  const size_t accessors = array_size(root, "accessors", doc.name);
+  for (size_t m = 0; m < meshes; ++m) {
+    const std::string mw = doc.name + ": meshes[" + std::to_string(m) + "]";
+    const json* primitives = member(root["meshes"][m], "primitives");
+    require(primitives && primitives->is_array(), mw + ".primitives: missing");
+    for (size_t p = 0; p < primitives->size(); ++p) {
+      const json& prim = (*primitives)[p];
+      const std::string pw = mw + ".primitives[" + std::to_string(p) + "]";
+      const json* attributes = member(prim, "attributes");
+      if (get_uint(prim, "mode", 4, pw) != 4 || !attributes || !member(*attributes, "POSITION")) continue;
+      const int position = int(get_index(*attributes, "POSITION", accessors, pw + ".attributes"));
+      require(accessor_info(doc, position).components == 3, pw + ": POSITION is not VEC3");
+      MeshSequence s;
+      s.positions = read_accessor_floats(doc, position);
+      require(s.positions.size() / 3 <= 0xffffffffu, pw + ": too many vertices");
+      s.vertex_count = uint32_t(s.positions.size() / 3);
+      s.indices = triangle_indices(doc, prim, s.vertex_count, pw);
+      s.times = {0.0f};
+      if (const json* name = member(root["meshes"][m], "name"); name && name->is_string()) s.name = name->get<std::string>();
+      validate(s, pw);
+      return s;
+    }
+  }
+  throw Error(doc.name + ": no triangle mesh (a primitive of mode 4 with POSITION)");
+}
 
 uint64_t sequence_frame_bytes(const Document& doc) {
   uint64_t total = 0;
@@ -220,17 +269,7 @@ std::vector<SequencePrimitive> extract_sequences(const Document& doc, uint64_t m
       std::vector<float> delta = read_accessor_floats(doc, delta_index);
       for (size_t i = 0; i < v * 3; ++i) frame[i] = base[i] + delta[i];
     }
-    if (member(prim, "indices")) {
-      s.indices = read_indices(doc, int(get_index(prim, "indices", accessors, pw)));
-    } else {
-      s.indices.resize(v);
-      for (size_t i = 0; i < v; ++i) s.indices[i] = uint32_t(i);
-    }
-    require(s.indices.size() % 3 == 0, pw + ": index count " + std::to_string(s.indices.size()) +
-                                           " is not a multiple of 3");
-    for (size_t i = 0; i < s.indices.size(); ++i)
-      require(s.indices[i] < v, pw + ": index " + std::to_string(s.indices[i]) + " at position " + std::to_string(i) +
-                                    " is out of range (vertex count " + std::to_string(v) + ")");
+    s.indices = triangle_indices(doc, prim, v, pw);
     auto times = detail::animation_frame_times(doc, m, frames - 1);
     sp.times_from_animation = times.has_value();
     s.times = times ? *times : detail::default_frame_times(frames);

@@ -26,6 +26,10 @@ struct SequencePrimitive {
 // together), checked from the declared counts before any is read.
 std::vector<SequencePrimitive> extract_sequences(const Document& document, uint64_t max_memory = kDefaultMaxMemory);
 
+// The first triangle primitive (mode 4, in mesh order) as one frame: its POSITION and triangles,
+// named after its mesh. The connectivity for a point cache. Throws Error when there is none.
+MeshSequence first_triangle_mesh(const Document& document);
+
 // The bytes of the frames extract_sequences would materialise (12 per vertex and frame, summed
 // over the primitives), from the declared counts: for callers that need a multiple of that (an
 // encoder) to check their cap before extracting. Throws Error as extract_sequences does.

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,9 @@
 #include "common/mesh_sequence.h"
 
 namespace strata::io {
+
+// Frames per second when a sequence's files say nothing about time (OBJ/OFF frames, PC2).
+constexpr double kDefaultFps = 30.0;
 
 // Called after each frame file is read or written with (frames done, total frames).
 using Progress = std::function<void(size_t done, size_t total)>;
@@ -51,7 +55,7 @@ std::vector<std::string> list_frame_files(const std::vector<std::string>& inputs
 // The sequence name is the first frame's OBJ object name (`o NAME`, as format_obj writes it); without
 // one, the directory name when one directory is given, else the first file's name without
 // extension and trailing frame number.
-MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps = 30.0, const Progress& progress = {});
+MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps = kDefaultFps, const Progress& progress = {});
 
 // OBJ text of one frame: a comment line, `o NAME` (the sequence name, if not empty), `v x y z` per
 // vertex, `f a b c` per triangle (1-based).
@@ -69,5 +73,40 @@ std::string obj_frame_file_name(size_t frame, size_t frame_count);
 // temporary beside it and renamed when complete (OutputFiles). Returns the paths written.
 std::vector<std::string> write_obj_sequence(const MeshSequence& sequence, const std::string& directory,
                                             const Progress& progress = {}, const std::vector<SourceFile>& sources = {});
+
+// Point caches (PC2, MDD; layouts in point_cache.cpp): F frames of V positions without
+// connectivity, the vertices being a base mesh's in its vertex order.
+enum class PointCacheFormat { pc2, mdd };
+
+struct PointCache {
+  uint32_t point_count = 0;
+  std::vector<float> positions;  // frame-major xyz, as MeshSequence::positions
+  std::vector<float> times;      // seconds, one per frame
+};
+
+// The format named by a file's extension (.pc2 / .mdd, any case), or nullopt.
+std::optional<PointCacheFormat> point_cache_format(const std::string& path);
+
+// Parse a whole file's bytes. Throws Error (starting with `what`) on a bad signature or version,
+// a count below 1, a size that disagrees with the counts (truncated or trailing bytes), or a
+// non-finite value. PC2: sample k is at time k * sampleRate / fps (the animation starts at 0).
+// MDD: the file's times (not checked for order here).
+PointCache parse_pc2(const std::vector<uint8_t>& bytes, const std::string& what, double fps);
+PointCache parse_mdd(const std::vector<uint8_t>& bytes, const std::string& what);
+
+// Reads a .pc2 or .mdd file (by extension) through read_regular_file. `fps`: PC2's scene frame
+// rate (default kDefaultFps); for MDD, when given, replaces the file's times by k / fps.
+PointCache read_point_cache(const std::string& path, std::optional<double> fps, SourceFile* source = nullptr);
+
+// The animation of `base`'s triangles moved by the cache. Throws Error when the point count is
+// not the base's vertex count or the times do not increase. Named after the base's OBJ object,
+// else the cache file's stem.
+MeshSequence apply_point_cache(PointCache cache, const MeshFrame& base, const std::string& cache_name,
+                               const std::string& base_name);
+
+// The file bytes of a sequence as a point cache (positions bit-exact). PC2 gets one sample per
+// frame (sampleRate 1, startFrame = first time / frame step) and needs evenly spaced times; MDD
+// stores every time. Throws Error otherwise.
+std::vector<uint8_t> format_point_cache(const MeshSequence& sequence, PointCacheFormat format);
 
 }  // namespace strata::io

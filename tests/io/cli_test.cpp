@@ -282,5 +282,93 @@ TEST_F(Cli, SeveralPrimitivesExportToSubfolders) {
   EXPECT_DOUBLE_EQ(lines[2]["bpvf"].get<double>(), 8.0 * bytes / 60.0);
 }
 
+// PC2 / MDD point caches (layouts in lib/io/point_cache.cpp).
+
+// `s` as a little-endian PC2 file (startFrame 1), built here byte by byte.
+std::string pc2_bytes(const MeshSequence& s, float sample_rate) {
+  std::string out("POINTCACHE2\0", 12);
+  auto u32 = [&](uint32_t v) {
+    for (int k = 0; k < 4; ++k) out += char(v >> (8 * k));
+  };
+  auto f32 = [&](float f) {
+    uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    u32(bits);
+  };
+  u32(1);
+  u32(s.vertex_count);
+  f32(1.0f);
+  f32(sample_rate);
+  u32(uint32_t(s.frame_count()));
+  for (float v : s.positions) f32(v);
+  return out;
+}
+
+TEST_F(Cli, PointCacheExportThenImportIsBitExact) {
+  const MeshSequence original = synth::cloth_sheet(5, 8);
+  io::write_obj_sequence(original, path("frames"));
+  ASSERT_EQ(strata("import " + path("frames") + " -o " + path("a.glb") + " --fps 24").code, 0);
+  for (const char* format : {"pc2", "mdd"}) {
+    const std::string cache = path(std::string("x.") + format);
+    const Result exported = strata("export " + path("a.glb") + " -o " + cache + " --json");
+    ASSERT_EQ(exported.code, 0) << exported.err;
+    EXPECT_EQ(json_lines(exported.out).at(0)["bytes"], fs::file_size(cache));
+    // PC2 holds no frame rate: --fps says it; MDD keeps its times. The base: the glTF or an OBJ.
+    const std::string base = format == std::string("pc2") ? path("a.glb") : path("frames/frame_0000.obj");
+    const Result imported =
+        strata("import " + cache + " --mesh " + base + " -o " + path("b.glb") + " --json" + (format == std::string("pc2") ? " --fps 24" : ""));
+    ASSERT_EQ(imported.code, 0) << imported.err;
+    EXPECT_NEAR(json_lines(imported.out).at(0)["fps"].get<double>(), 24.0, 1e-3) << format;
+    ASSERT_EQ(strata("export " + path("a.glb") + " -o " + path("a_frames")).code, 0);
+    ASSERT_EQ(strata("export " + path("b.glb") + " -o " + path(std::string("b_frames_") + format)).code, 0);
+    expect_bit_identical(io::read_sequence({path("a_frames")}), io::read_sequence({path(std::string("b_frames_") + format)}));
+  }
+}
+
+TEST_F(Cli, ImportsAHandBuiltPc2OnAnObjMesh) {
+  const MeshSequence s = synth::closed_surface(1, 4);
+  std::ofstream(path("base.obj"), std::ios::binary) << io::format_obj(s, 0);
+  std::ofstream(path("take.pc2"), std::ios::binary) << pc2_bytes(s, 2.0f);
+  const Result r = strata("import " + path("take.pc2") + " --mesh " + path("base.obj") + " -o " + path("a.glb") + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Two scene frames per sample at the default 30 fps: 15 samples per second.
+  EXPECT_NEAR(json_lines(r.out).at(0)["fps"].get<double>(), 15.0, 1e-3);
+  ASSERT_EQ(strata("export " + path("a.glb") + " -o " + path("out")).code, 0);
+  const MeshSequence back = io::read_sequence({path("out")});
+  expect_within_rounding(s, back);
+}
+
+TEST_F(Cli, BadPointCachesGiveOneClearError) {
+  const MeshSequence s = synth::cloth_sheet(3, 3);
+  std::ofstream(path("base.obj"), std::ios::binary) << io::format_obj(s, 0);
+  const std::string good = pc2_bytes(s, 1.0f);
+  std::ofstream(path("short.pc2"), std::ios::binary) << good.substr(0, good.size() - 5);
+  std::ofstream(path("good.pc2"), std::ios::binary) << good;
+  std::ofstream(path("other.obj"), std::ios::binary) << io::format_obj(synth::cloth_sheet(2, 1), 0);
+  struct Case {
+    std::string args, message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"import " + path("good.pc2") + " -o " + path("x.glb"), "holds no triangles: give the mesh with --mesh"},
+           {"import " + path("short.pc2") + " --mesh " + path("base.obj") + " -o " + path("x.glb"), "short.pc2: truncated"},
+           {"import " + path("good.pc2") + " --mesh " + path("other.obj") + " -o " + path("x.glb"),
+            "16 points, but " + path("other.obj") + " has 9 vertices"},
+           {"import " + path("good.pc2") + " --mesh " + path("missing.obj") + " -o " + path("x.glb"), "missing.obj"},
+       }) {
+    const Result r = strata(c.args);
+    EXPECT_EQ(r.code, 1) << c.args;
+    EXPECT_EQ(r.out, "");
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(path("x.glb")));
+  }
+  // An export never replaces its input.
+  ASSERT_EQ(strata("import " + path("good.pc2") + " --mesh " + path("base.obj") + " -o " + path("a.glb")).code, 0);
+  const uintmax_t size = fs::file_size(path("a.glb"));
+  const Result self = strata("export " + path("a.glb") + " -o " + path("a.glb") + " --format mdd");
+  EXPECT_EQ(self.code, 1);
+  EXPECT_EQ(fs::file_size(path("a.glb")), size);
+}
+
 }  // namespace
 }  // namespace strata
