@@ -153,8 +153,8 @@ std::vector<uint32_t> first_identical(const Trajectories& t) {
 }  // namespace
 
 VertexMatch match_vertices_by_trajectory(const MeshSequence& reference, const MeshSequence& test) {
-  require(reference.frame_count() == test.frame_count(),
-          "frame counts differ: " + std::to_string(reference.frame_count()) + " vs " + std::to_string(test.frame_count()));
+  require(reference.frame_count() == test.frame_count(), "frame counts differ (" + std::to_string(reference.frame_count()) +
+                                                             " vs " + std::to_string(test.frame_count()) + ")");
   require(reference.vertex_count > 0 && test.vertex_count > 0, "no vertices to match");
   const Trajectories ref = trajectories(reference), tst = trajectories(test);
   const std::vector<uint32_t> group = first_identical(ref);

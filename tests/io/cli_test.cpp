@@ -167,11 +167,13 @@ TEST_F(Cli, BadInputGivesOneErrorLineAndNonZeroExit) {
   EXPECT_EQ(missing.code, 1);
   EXPECT_NE(missing.err.find("strata export: error:"), std::string::npos);
 
+  // Other vertex counts are paired by trajectory (tests/container/compare_test.cpp); other frame
+  // counts cannot be.
   io::write_obj_sequence(synth::cloth_sheet(2, 3), path("c"));
-  io::write_obj_sequence(synth::cloth_sheet(3, 3), path("d"));
+  io::write_obj_sequence(synth::cloth_sheet(2, 4), path("d"));
   const Result mismatch = strata("compare " + path("c") + " " + path("d"));
   EXPECT_EQ(mismatch.code, 1);
-  EXPECT_NE(mismatch.err.find("vertex counts differ (9 vs 16)"), std::string::npos) << mismatch.err;
+  EXPECT_NE(mismatch.err.find("frame counts differ (3 vs 4)"), std::string::npos) << mismatch.err;
 
   EXPECT_NE(strata("import -o " + path("y.glb")).code, 0);  // no inputs
   EXPECT_NE(strata("export " + path("c") + " -o " + path("e") + " --format ply").code, 0);

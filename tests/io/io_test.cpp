@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "common/error.h"
+#include "expect_error.h"
 #include "synth/synth.h"
 
 namespace strata {
@@ -41,18 +42,6 @@ class TempDir {
   fs::path path_;
 };
 
-// Expects f() to throw Error whose message contains every one of `parts`.
-template <class F>
-void expect_error(F f, std::initializer_list<const char*> parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no error thrown";
-  } catch (const Error& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "error must be one line: " << message;
-    for (const char* part : parts) EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
-  }
-}
 
 const std::string kQuadObj =
     "# a unit square as one quad, plus a triangle\r\n"

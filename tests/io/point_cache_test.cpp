@@ -7,23 +7,12 @@
 #include <limits>
 
 #include "common/error.h"
+#include "expect_error.h"
 #include "io/io.h"
 #include "synth/synth.h"
 
 namespace strata {
 namespace {
-
-// Expects f() to throw Error whose message contains every one of `parts`.
-template <class F>
-void expect_error(F f, std::initializer_list<const char*> parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no error thrown";
-  } catch (const Error& e) {
-    const std::string message = e.what();
-    for (const char* part : parts) EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
-  }
-}
 
 // Builds files byte by byte, independently of the writer under test.
 struct Bytes {
