@@ -211,8 +211,9 @@ void add_compare_command(CLI::App& app) {
       "vertex has are left out and counted. KG = 100 * ||A - A'|| / ||A - E(A)|| (E: per-frame centroid of REF), in percent; max abs\n"
       "is the largest coordinate error; RMSE is the RMS vertex distance. bpvf = 8 * (TEST's file size,\n"
       "with external buffers) / (V * F summed over REF's primitives). REF and TEST may also be OBJ/OFF\n"
-      "sequences (a directory). --json: one object per primitive (with bpvf when there is only one),\n"
-      "then one with \"total\": true.");
+      "sequences (a directory). --json: one object per primitive (with bpvf when there is only one;\n"
+      "matched_by_trajectory, matched_vertices, unmatched_vertices = REF vertices left out,\n"
+      "test_vertices), then one with \"total\": true.");
   cmd->add_option("ref", args->ref, "original: .glb/.gltf, or an OBJ/OFF sequence directory")->required();
   cmd->add_option("test", args->test, "file to measure (e.g. decoded or compressed)")->required();
   cmd->add_flag("--json", args->json, "print one JSON object per line");
