@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Regenerates results/README.md and the rate-distortion plots in results/ from measurements.
 
-Usage: scripts/results.py [--strata build/bin/strata] [--data ../shared/data] [--quick] [--only all|web|speed]
+Usage: scripts/results.py [--strata build/bin/strata] [--data ../shared/data] [--quick] [--only all|web|speed|peers]
 
 Runs `strata bench --json` over a quantization sweep for each coder mode on the paper's
 sequences (Chicken, Cow), interpolates bpvf at the paper's KG points (log-KG linear), and
@@ -228,14 +228,100 @@ def predictor_speed_lines(a):
     return lines
 
 
-def replace_speed_section(readme, lines):
-    """Splices a new speed section into an existing results page (for --only speed)."""
+def replace_section(readme, heading, lines, before="## Layer decomposition"):
+    """Splices a new section (from its "## heading" to the next "## ") into an existing results page
+    (for --only speed / peers); a page without it gets it before the `before` section (or at the end)."""
     text = open(readme).read()
-    begin = text.index("## Speed (")
-    end = text.find("\n## ", begin)
-    end = len(text) if end < 0 else end + 1
+    begin = text.find("## " + heading)
+    if begin < 0:
+        begin = text.find(before)
+        begin = len(text) if begin < 0 else begin
+        end = begin
+    else:
+        end = text.find("\n## ", begin)
+        end = len(text) if end < 0 else end + 1
     with open(readme, "w") as f:
         f.write(text[:begin] + "\n".join(lines) + "\n" + text[end:])
+
+
+PEER_SEQUENCES = ["chicken", "cow", "dance", "horse-gallop"]
+PEER_KGS = ["0.15", "0.02"]
+PEER_CODERS = [("draco_keyframe", "Draco keyframe animation"), ("draco_mesh", "Draco mesh per frame"),
+               ("meshopt", "meshopt (gltfpack -cc)")]
+PEER_ROUNDS = 3
+
+
+def peers_section(a):
+    """strata beside Draco (keyframe coder, mesh coder per frame) and meshopt: bench/peers/bench_peers.cpp,
+    every row the best of PEER_ROUNDS interleaved repetitions."""
+    lines = [f"## Peers: strata beside Draco and meshopt (one thread, best of {PEER_ROUNDS} interleaved rounds)", ""]
+    bench_bin = os.path.join(os.path.dirname(a.strata), "strata_peers_bench")
+    present = [n for n in PEER_SEQUENCES if os.path.exists(os.path.join(a.data, n + ".glb"))]
+    if not os.path.exists(bench_bin):
+        return lines + [f"({bench_bin} not built: peers table skipped)", ""]
+    if not present:
+        return lines + [f"(none of {', '.join(n + '.glb' for n in PEER_SEQUENCES)} in {a.data}: peers table skipped)", ""]
+    load = os.getloadavg()[0]
+    r = subprocess.run([bench_bin, f"--data={a.data}", f"--benchmark_repetitions={PEER_ROUNDS}",
+                        "--benchmark_enable_random_interleaving=true", "--benchmark_format=json"],
+                       capture_output=True, text=True)
+    try:
+        rows = json.loads(r.stdout)["benchmarks"]
+    except ValueError:
+        return lines + ["(strata_peers_bench output could not be read: " + r.stderr.strip().splitlines()[-1:][0] + ")", ""]
+    best = {}
+    for b in rows:
+        if b.get("run_type") != "iteration":
+            continue
+        name = b["run_name"]
+        if name not in best or b["items_per_second"] > best[name]["items_per_second"]:
+            best[name] = b
+    lines += [f"Measured {datetime.date.today()} on {machine()}; load average {load:.1f} when it started. One run of",
+              "`build/bin/strata_peers_bench` (`scripts/results.py --only peers` regenerates this section alone):",
+              "on each sequence and target KG, strata encodes as `strata bench IN --error KG` does, and its",
+              "measured max error is the bound each peer is matched to: the peer's coarsest quantization whose own",
+              "decode stays within it (Draco: bits per keyframe attribute / per frame; meshopt: gltfpack's -vp).",
+              "Speeds are M vertex-frames per CPU second of the one thread, encode and decode of the whole sequence",
+              "to float positions, the best of interleaved Google Benchmark repetitions; strata's decode, like",
+              "`strata bench`'s, does not count the layer decomposition (see its speed below).", "",
+              "- strata bpvf: the whole file `strata encode --error KG` writes (connectivity, normals and the",
+              "  weights animation included) / the stream alone (positions only).",
+              "- Draco keyframe: one point per frame, the positions in keyframe attributes of 85 vertices (255",
+              "  components, Draco's most) each; default encoder options. Positions only.",
+              "- Draco mesh per frame: each frame's mesh with edgebreaker and POSITION quantized for the bound, as",
+              "  one KHR_draco_mesh_compression primitive per frame would carry it (its connectivity every frame).",
+              "- meshopt: what gltfpack 0.18 -cc writes for the morph targets, reproduced with libmeshoptimizer 0.18",
+              "  (its vertex order, frame 0 as the base on a uint16 grid, the other frames as int8/int16 deltas, each",
+              "  stream meshopt_encodeVertexBuffer'd; gltfpack filters no position stream) and decoded with",
+              "  meshopt_decodeVertexBuffer plus the dequantization (glTF node scale and offset). Positions only.", "",
+              "| sequence | KG target | coder | quantization | bpvf | KG | max error | encode M vf/s | decode M vf/s |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    ratios = ["", "Ratios strata / peer at the same max error (bytes: strata's whole file; below 1 strata is smaller;",
+              "speed: above 1 strata is faster):", "",
+              "| sequence | KG target | peer | bytes | encode speed | decode speed |", "|---|---|---|---|---|---|"]
+    mvfs = lambda b: b["items_per_second"] / 1e6
+    for seq in present:
+        for kg in PEER_KGS:
+            key = f"{seq}/kg{kg}/"
+            se, sd = best.get(key + "strata/encode"), best.get(key + "strata/decode")
+            if not se or not sd:
+                continue
+            lines.append(f"| {seq} | {kg} | strata | step {sd['step']:.4g}, {sd['layers']:.0f} layers | "
+                         f"{sd['file_bpvf']:.2f} / {sd['bpvf']:.2f} | {sd['kg']:.4f} | {sd['max_abs']:.4g} | "
+                         f"{mvfs(se):.2f} | {mvfs(sd):.2f} |")
+            for coder, label in PEER_CODERS:
+                pe, pd = best.get(key + coder + "/encode"), best.get(key + coder + "/decode")
+                if not pe or not pd:
+                    continue
+                unmatched = "" if pd["matched"] else " (bound not reached)"
+                lines.append(f"| {seq} | {kg} | {label} | {pd.get('label', '')}{unmatched} | {pd['bpvf']:.2f} | "
+                             f"{pd['kg']:.4f} | {pd['max_abs']:.4g} | {mvfs(pe):.2f} | {mvfs(pd):.2f} |")
+                ratios.append(f"| {seq} | {kg} | {label} | {sd['file_bpvf'] / pd['bpvf']:.3f} | "
+                              f"{mvfs(se) / mvfs(pe):.2f} | {mvfs(sd) / mvfs(pd):.2f} |")
+    missing = [n for n in PEER_SEQUENCES if n not in present]
+    if missing:
+        lines += ["", f"({', '.join(n + '.glb' for n in missing)} not in {a.data}: skipped)"]
+    return lines + ratios + [""]
 
 
 def main():
@@ -244,14 +330,17 @@ def main():
     ap.add_argument("--data", default=os.path.join(ROOT, "..", "shared", "data"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results"))
     ap.add_argument("--quick", action="store_true", help="fewer sweep points (for a smoke run)")
-    ap.add_argument("--only", choices=["all", "web", "speed"], default="all",
+    ap.add_argument("--only", choices=["all", "web", "speed", "peers"], default="all",
                     help="web: regenerate only results/web.md (the WASM throughput); speed: re-measure only the "
-                         "speed table of results/README.md")
+                         "speed table of results/README.md; peers: only its table of strata beside Draco and meshopt")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    if a.only == "speed":
+    if a.only in ("speed", "peers"):
         readme = os.path.join(a.out, "README.md")
-        replace_speed_section(readme, speed_section(a))
+        if a.only == "speed":
+            replace_section(readme, "Speed (", speed_section(a))
+        else:
+            replace_section(readme, "Peers: ", peers_section(a))
         print(readme)
         return
     web_results(os.path.dirname(os.path.dirname(a.strata)), a.out)
@@ -310,6 +399,7 @@ def main():
         lines += [f"Speed of HB near KG {kg_target} (KG {bits_at['kg']:.4f}, {bits_at['bpvf']:.2f} bpvf): "
                   f"see the speed table below.", ""]
     lines += speed_section(a)
+    lines += peers_section(a)
     # Layer decomposition speed (Google Benchmark).
     bench_bin = os.path.join(os.path.dirname(a.strata), "strata_bench")
     if os.path.exists(bench_bin):
