@@ -22,6 +22,8 @@ namespace {
 
 constexpr uint32_t kKeyframeVertices = 85;  // 255 components, the most a Draco attribute has
 constexpr int kDracoMaxBits = 30;
+// draco_encoder's and gltf-pipeline's default compression level 7 (speed 10 - 7).
+constexpr int kDracoSpeed = 3;
 constexpr int kGltfpackMaxBits = 16;        // gltfpack -vp 1..16
 
 // The fewest bits (1..max_bits) whose grid over `range` has a step of at most `step_goal`.
@@ -61,6 +63,7 @@ Coded encode_draco_keyframe(const MeshSequence& s, double error_goal) {
   draco::KeyframeAnimation animation;
   require(animation.SetTimestamps(s.times), "draco keyframe: timestamps");
   draco::EncoderOptions options = draco::EncoderOptions::CreateDefaultOptions();
+  options.SetSpeed(kDracoSpeed, kDracoSpeed);
   int lo = kDracoMaxBits, hi = 0;
   for (uint32_t first = 0; first < V; first += kKeyframeVertices) {
     const uint32_t n = std::min(kKeyframeVertices, V - first);
@@ -145,6 +148,7 @@ int set_frame(draco::Mesh& mesh, const MeshSequence& s, size_t f, double error_g
 std::vector<uint8_t> encode_frame(const draco::Mesh& mesh, int bits) {
   draco::Encoder encoder;
   encoder.SetEncodingMethod(draco::MESH_EDGEBREAKER_ENCODING);
+  encoder.SetSpeedOptions(kDracoSpeed, kDracoSpeed);
   if (bits > 0) encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
   draco::EncoderBuffer buffer;
   require_ok(encoder.EncodeMeshToBuffer(mesh, &buffer), "draco mesh encode");
@@ -206,14 +210,26 @@ std::vector<float> decode_draco_mesh(const Coded& c) {
 }
 
 // ---- meshopt as gltfpack 0.18 -cc writes it (gltf/mesh.cpp optimizeMesh, gltf/stream.cpp) ----
+//
+// gltfpack puts the streams of one stride into one bufferView, in the order written (the base
+// POSITION, then the targets), and meshopt-encodes each bufferView as one vertex buffer: part 0
+// holds the 8-byte streams (base and int16 targets), part 1 the 4-byte ones (int8 targets).
 
-template <typename T>
-void append_encoded(Coded& out, const std::vector<T>& stream, size_t vertices) {
-  const size_t stride = 4 * sizeof(T);
-  std::vector<uint8_t> encoded(meshopt_encodeVertexBufferBound(vertices, stride));
-  encoded.resize(meshopt_encodeVertexBuffer(encoded.data(), encoded.size(), stream.data(), vertices, stride));
+void append_encoded(Coded& out, const std::vector<uint8_t>& view, size_t stride) {
+  const size_t count = view.size() / stride;
+  std::vector<uint8_t> encoded(meshopt_encodeVertexBufferBound(count, stride));
+  encoded.resize(meshopt_encodeVertexBuffer(encoded.data(), encoded.size(), view.data(), count, stride));
   out.bytes.insert(out.bytes.end(), encoded.begin(), encoded.end());
   out.part_ends.push_back(out.bytes.size());
+}
+
+template <typename T>
+void append_stream(std::vector<uint8_t>& view, const std::vector<int>& values) {
+  for (int v : values) {
+    const T t = T(v);
+    const uint8_t* b = reinterpret_cast<const uint8_t*>(&t);
+    view.insert(view.end(), b, b + sizeof(T));
+  }
 }
 
 Coded encode_meshopt(const MeshSequence& s, double error_goal) {
@@ -246,12 +262,12 @@ Coded encode_meshopt(const MeshSequence& s, double error_goal) {
   const int bits = bits_for_step(scale, error_goal, kGltfpackMaxBits);
   out.grid = scale / float((1 << bits) - 1);
   const float rscale = scale == 0.f ? 0.f : 1.f / scale;
-  std::vector<uint16_t> base(kept * 4, 0);
+  std::vector<uint8_t> view8, view4;
+  std::vector<int> stream(kept * 4, 0);  // x y z and gltfpack's padding 0
   for (size_t i = 0; i < kept; ++i)
     for (size_t k = 0; k < 3; ++k)
-      base[i * 4 + k] = uint16_t(meshopt_quantizeUnorm((s.frame(0)[size_t(out.vertex_order[i]) * 3 + k] - out.offset[k]) * rscale, bits));
-  append_encoded(out, base, kept);
-  std::vector<int> delta(kept * 4, 0);
+      stream[i * 4 + k] = meshopt_quantizeUnorm((s.frame(0)[size_t(out.vertex_order[i]) * 3 + k] - out.offset[k]) * rscale, bits);
+  append_stream<uint16_t>(view8, stream);
   for (size_t f = 1; f < F; ++f) {
     int largest = 0;
     for (size_t i = 0; i < kept; ++i)
@@ -259,55 +275,60 @@ Coded encode_meshopt(const MeshSequence& s, double error_goal) {
         const size_t at = size_t(out.vertex_order[i]) * 3 + k;
         const float d = s.frame(f)[at] - s.frame(0)[at];
         const int q = meshopt_quantizeUnorm(std::fabs(d) * rscale, bits);
-        delta[i * 4 + k] = d >= 0.f ? q : -q;
+        stream[i * 4 + k] = d >= 0.f ? q : -q;
         largest = std::max(largest, q);
       }
-    if (largest <= 127) {
-      append_encoded(out, std::vector<int8_t>(delta.begin(), delta.end()), kept);
-      out.target_strides.push_back(4);
-    } else {
-      append_encoded(out, std::vector<int16_t>(delta.begin(), delta.end()), kept);
-      out.target_strides.push_back(8);
-    }
+    const bool int8 = largest <= 127;
+    out.target_strides.push_back(int8 ? 4 : 8);
+    if (int8)
+      append_stream<int8_t>(view4, stream);
+    else
+      append_stream<int16_t>(view8, stream);
   }
+  append_encoded(out, view8, 8);
+  if (!view4.empty()) append_encoded(out, view4, 4);
   out.finest = bits == kGltfpackMaxBits;
   out.setting = "-vp " + std::to_string(bits);
   return out;
 }
 
-void decode_meshopt_stream(void* destination, size_t vertices, size_t stride, const Coded& c, size_t part) {
+template <typename T>
+std::vector<T> decode_meshopt_view(const Coded& c, size_t part, size_t streams) {
   const size_t begin = part == 0 ? 0 : c.part_ends[part - 1];
-  require(meshopt_decodeVertexBuffer(destination, vertices, stride, c.bytes.data() + begin, c.part_ends[part] - begin) == 0,
-          "meshopt decode: stream " + std::to_string(part) + " is corrupt");
+  const size_t count = streams * c.vertex_order.size();
+  std::vector<T> view(count * 4);
+  require(part < c.part_ends.size() && meshopt_decodeVertexBuffer(view.data(), count, 4 * sizeof(T), c.bytes.data() + begin,
+                                                                  c.part_ends[part] - begin) == 0,
+          "meshopt decode: bufferView " + std::to_string(part) + " is corrupt");
+  return view;
 }
 
 // One frame: (base + delta) on the grid, then the node's scale and translation.
 template <typename T>
 void dequantize(float* frame, const uint16_t* base, const T* delta, size_t vertices, const Coded& c) {
+  const float grid = c.grid, offset[3] = {c.offset[0], c.offset[1], c.offset[2]};  // not aliased by frame
   for (size_t i = 0; i < vertices; ++i)
     for (size_t k = 0; k < 3; ++k)
-      frame[i * 3 + k] = float(int(base[i * 4 + k]) + int(delta[i * 4 + k])) * c.grid + c.offset[k];
+      frame[i * 3 + k] = float(int(base[i * 4 + k]) + int(delta[i * 4 + k])) * grid + offset[k];
 }
 
 std::vector<float> decode_meshopt(const Coded& c) {
   const size_t vertices = c.vertex_order.size(), F = c.frame_count;
-  require(c.part_ends.size() == F && c.target_strides.size() + 1 == F, "meshopt decode: stream count");
+  require(c.target_strides.size() + 1 == F, "meshopt decode: target count");
+  const size_t int8_targets = size_t(std::count(c.target_strides.begin(), c.target_strides.end(), uint8_t(4)));
+  // The 8-byte view decodes as uint16 (the base) and int16 (the targets) alike: same bits.
+  const std::vector<uint16_t> view8 = decode_meshopt_view<uint16_t>(c, 0, F - int8_targets);
+  const std::vector<int8_t> view4 = int8_targets ? decode_meshopt_view<int8_t>(c, 1, int8_targets) : std::vector<int8_t>();
   std::vector<float> out(F * vertices * 3);
-  std::vector<uint16_t> base(vertices * 4);
-  decode_meshopt_stream(base.data(), vertices, 8, c, 0);
   const std::vector<uint16_t> no_delta(vertices * 4, 0);
-  dequantize(out.data(), base.data(), no_delta.data(), vertices, c);
-  std::vector<int8_t> delta8(vertices * 4);
-  std::vector<int16_t> delta16(vertices * 4);
+  dequantize(out.data(), view8.data(), no_delta.data(), vertices, c);
+  size_t next8 = 1, next4 = 0;
   for (size_t f = 1; f < F; ++f) {
     float* frame = &out[f * vertices * 3];
-    if (c.target_strides[f - 1] == 4) {
-      decode_meshopt_stream(delta8.data(), vertices, 4, c, f);
-      dequantize(frame, base.data(), delta8.data(), vertices, c);
-    } else {
-      decode_meshopt_stream(delta16.data(), vertices, 8, c, f);
-      dequantize(frame, base.data(), delta16.data(), vertices, c);
-    }
+    if (c.target_strides[f - 1] == 4)
+      dequantize(frame, view8.data(), &view4[next4++ * vertices * 4], vertices, c);
+    else
+      dequantize(frame, view8.data(), reinterpret_cast<const int16_t*>(&view8[next8++ * vertices * 4]), vertices, c);
   }
   return out;
 }
