@@ -287,13 +287,16 @@ def peers_section(a):
               "- strata bpvf: the whole file `strata encode --error KG` writes (connectivity, normals and the",
               "  weights animation included) / the stream alone (positions only).",
               "- Draco keyframe: one point per frame, the positions in keyframe attributes of 85 vertices (255",
-              "  components, Draco's most) each; default encoder options. Positions only.",
+              "  components, Draco's most) each. Positions only. Both Draco coders run at draco_encoder's default",
+              "  compression level 7 (speed 3).",
               "- Draco mesh per frame: each frame's mesh with edgebreaker and POSITION quantized for the bound, as",
               "  one KHR_draco_mesh_compression primitive per frame would carry it (its connectivity every frame).",
-              "- meshopt: what gltfpack 0.18 -cc writes for the morph targets, reproduced with libmeshoptimizer 0.18",
-              "  (its vertex order, frame 0 as the base on a uint16 grid, the other frames as int8/int16 deltas, each",
-              "  stream meshopt_encodeVertexBuffer'd; gltfpack filters no position stream) and decoded with",
-              "  meshopt_decodeVertexBuffer plus the dequantization (glTF node scale and offset). Positions only.", "",
+              "- meshopt: what gltfpack 0.18 -cc writes for the morph targets, reproduced with libmeshoptimizer 0.18:",
+              "  its vertex order, frame 0 as the base on a uint16 grid, the other frames as int8/int16 deltas, the",
+              "  streams of one stride in one bufferView, each bufferView one meshopt_encodeVertexBuffer (gltfpack",
+              "  filters no position stream; on chicken at -vp 15 this writes 3,302,170 bytes, gltfpack's own file",
+              "  3,300,464). Decoded with meshopt_decodeVertexBuffer plus the dequantization (glTF node scale and",
+              "  offset). Positions only; \"bound not reached\": even -vp 16, gltfpack's finest, is coarser.", "",
               "| sequence | KG target | coder | quantization | bpvf | KG | max error | encode M vf/s | decode M vf/s |",
               "|---|---|---|---|---|---|---|---|---|"]
     ratios = ["", "Ratios strata / peer at the same max error (bytes: strata's whole file; below 1 strata is smaller;",
@@ -316,7 +319,7 @@ def peers_section(a):
                 unmatched = "" if pd["matched"] else " (bound not reached)"
                 lines.append(f"| {seq} | {kg} | {label} | {pd.get('label', '')}{unmatched} | {pd['bpvf']:.2f} | "
                              f"{pd['kg']:.4f} | {pd['max_abs']:.4g} | {mvfs(pe):.2f} | {mvfs(pd):.2f} |")
-                ratios.append(f"| {seq} | {kg} | {label} | {sd['file_bpvf'] / pd['bpvf']:.3f} | "
+                ratios.append(f"| {seq} | {kg} | {label}{unmatched} | {sd['file_bpvf'] / pd['bpvf']:.3f} | "
                               f"{mvfs(se) / mvfs(pe):.2f} | {mvfs(sd) / mvfs(pd):.2f} |")
     missing = [n for n in PEER_SEQUENCES if n not in present]
     if missing:
