@@ -15,9 +15,10 @@ if(STRATA_TESTS)
   add_executable(test_peers peers_test.cpp)
   target_link_libraries(test_peers PRIVATE strata_peers strata_synth strata_metrics GTest::gtest_main)
   gtest_discover_tests(test_peers DISCOVERY_TIMEOUT 60 PROPERTIES LABELS peers)
-  # The benchmark itself, on a generated sequence, with the shortest timing: it must run to the end.
+  # The benchmark itself, on a generated sequence, with the shortest timing: it must run to the end
+  # (its setup exits non-zero before any row on an error) with every peer matched to strata's bound.
   add_test(NAME PeersBench.RunsOnASyntheticSequence
            COMMAND strata_peers_bench --synthetic --benchmark_min_time=0.001 --benchmark_format=json)
   set_tests_properties(PeersBench.RunsOnASyntheticSequence PROPERTIES LABELS peers TIMEOUT 300
-                       PASS_REGULAR_EXPRESSION "synthetic/kg0.02/meshopt/decode")
+                       PASS_REGULAR_EXPRESSION "synthetic/kg0.02/meshopt/decode" FAIL_REGULAR_EXPRESSION "cannot reach")
 endif()
