@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.20)
-project(strata VERSION 0.1.0 LANGUAGES C CXX)
+# The version lives in the public header (STRATA_VERSION_MAJOR/MINOR/PATCH).
+file(STRINGS lib/include/strata/version.h _strata_version REGEX "^#define STRATA_VERSION_(MAJOR|MINOR|PATCH) ")
+string(REGEX REPLACE ".*MAJOR ([0-9]+).*MINOR ([0-9]+).*PATCH ([0-9]+).*" "\\1.\\2.\\3" _strata_version "${_strata_version}")
+project(strata VERSION ${_strata_version} LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -41,7 +44,9 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(meshoptimizer REQUIRED)
 
+include(GNUInstallDirs)
 add_subdirectory(lib)
+include(cmake/install.cmake)  # cmake --install: headers, the two libraries, CMake package, pkg-config
 add_subdirectory(tools)
 add_subdirectory(web)  # the WebAssembly decoder (when emcc is installed) and its C ABI as a native library
 if(STRATA_TESTS)

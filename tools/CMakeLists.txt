@@ -11,4 +11,4 @@ target_link_libraries(make_samples PRIVATE strata_synth strata_gltf)
 # The loader example (samples/example_loader): uses only the public header lib/include/strata/strata.h.
 add_executable(example_loader ${PROJECT_SOURCE_DIR}/samples/example_loader/example_loader.cpp)
 set_target_properties(example_loader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(example_loader PRIVATE strata_loader)
+target_link_libraries(example_loader PRIVATE strata::decoder)

@@ -188,25 +188,6 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
 
 }  // namespace
 
-void check_layers_match(const StreamHeader& h, const Layers& layers) {
-  require(layers.layer_count == int(h.layer_count),
-          "the decomposition has " + std::to_string(layers.layer_count) + " layers, the stream " +
-              std::to_string(h.layer_count));
-  require(layers.layer_of_vertex.size() == h.vertex_count && layers.neighbour_offsets.size() == h.vertex_count + size_t(1),
-          "the connectivity has " + std::to_string(layers.layer_of_vertex.size()) + " vertices, the stream " +
-              std::to_string(h.vertex_count));
-  require(layers.vertices.size() == h.layer_count, "decomposition without per-layer vertex lists");
-  for (uint32_t l = 0; l < h.layer_count; ++l)
-    require(layers.vertices[l].size() == h.layer_vertex_counts[l],
-            "layer " + std::to_string(l + 1) + " has " + std::to_string(layers.vertices[l].size()) +
-                " vertices in the decomposition but " + std::to_string(h.layer_vertex_counts[l]) + " in the stream");
-  // A copy's source must be decoded whenever the copy is (layered decoding).
-  for (const VertexCopy& c : h.copies)
-    require(c.vertex < h.vertex_count && c.source < h.vertex_count &&
-                layers.layer_of_vertex[c.source] <= layers.layer_of_vertex[c.vertex],
-            "stream copy table: vertex " + std::to_string(c.vertex) + " copies a vertex of a finer layer");
-}
-
 Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const EncodeOptions& o) {
   validate(sequence, sequence.name);
   require(sequence.frame_count() <= 0xFFFFFFFFu, "too many frames");

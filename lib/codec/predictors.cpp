@@ -2,7 +2,8 @@
 
 #include <cmath>
 
-#if defined(__SSE2__)
+#include "common/portable.h"
+#if STRATA_HAVE_SSE2
 #include <emmintrin.h>
 #endif
 
@@ -44,7 +45,7 @@ inline void linear_unrounded(const int32_t* ref, uint32_t v, uint32_t n, const i
 // local frame) that out-of-order execution cannot hide behind the next vertex's long ring loop.
 void inverse_square_roots(const double* v, uint32_t count, double* out) {
   uint32_t i = 0;
-#if defined(__SSE2__)
+#if STRATA_HAVE_SSE2
   const __m128d one = _mm_set1_pd(1.0);
   for (; i + 2 <= count; i += 2) _mm_storeu_pd(out + i, _mm_div_pd(one, _mm_sqrt_pd(_mm_loadu_pd(v + i))));
 #endif
@@ -178,7 +179,7 @@ inline void patch_unrounded(const LocalFrame& c, const LocalFrame& r, const int3
 }
 
 // One direction (from ref) of the linear or patch predictor at coding position k, unrounded.
-__attribute__((always_inline)) inline void direction(int mode, const FrameRefs& f, FrameData ref, uint32_t v, size_t k, uint32_t n, double out[3]) {
+STRATA_ALWAYS_INLINE void direction(int mode, const FrameRefs& f, FrameData ref, uint32_t v, size_t k, uint32_t n, double out[3]) {
   if (mode == kPredictPatch && n >= 3 && f.cur_memo->valid()[k] && ref.memo->valid()[k])
     return patch_unrounded(f.cur_memo->local()[k], ref.memo->local()[k], ref.grid + size_t(v) * 3, out);
   linear_unrounded(ref.grid, v, n, f.cur_memo->ring_sum(k), ref.memo->ring_sum(k), out);
@@ -188,7 +189,7 @@ __attribute__((always_inline)) inline void direction(int mode, const FrameRefs& 
 
 void round_to_grid_n(const double* in, size_t count, int32_t* out) {
   size_t i = 0;
-#if defined(__SSE2__)
+#if STRATA_HAVE_SSE2
   // round_to_grid, two values per step, with the same result for every input: clamping y to
   // [-limit, limit] first gives the two saturated cases (MAXPD returns its second operand, -limit,
   // when y is NaN, as the scalar test does); inside that range truncation is exact and a

@@ -3,7 +3,8 @@
 #include <cmath>
 #include <string>
 
-#if defined(__SSE2__)
+#include "common/portable.h"
+#if STRATA_HAVE_SSE2
 #include <emmintrin.h>
 #endif
 
@@ -56,7 +57,7 @@ void quantize_frame(const float* positions, uint32_t vertex_count, double step, 
 void dequantize_frame(const int32_t* grid, uint32_t vertex_count, double step, float* positions) {
   const size_t count = size_t(vertex_count) * 3;
   size_t i = 0;
-#if defined(__SSE2__)
+#if STRATA_HAVE_SSE2
   // Four coordinates per step. Each lane does what the scalar loop does (int32 to double is exact,
   // one correctly rounded product, one correctly rounded narrowing), so the bytes are the same;
   // GCC does not vectorize the mixed-width loop by itself at -O2, and this loop is the decoder's

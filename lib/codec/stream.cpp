@@ -143,7 +143,7 @@ StreamHeader parse_header(const uint8_t* data, size_t size, size_t* header_size,
   require(std::memcmp(data, kMagic, 4) == 0, "not a strata stream (bad magic)");
   r.pos = 4;
   const uint8_t version = r.u8("version");
-  require(version == kStreamVersion, "unsupported stream version " + std::to_string(version));
+  require(version == kStreamVersion, "unsupported stream version " + std::to_string(version), ErrorKind::unsupported);
   StreamHeader h;
   h.layer_count = r.u8("header");
   h.predictor = PredictorMode(r.u8("header"));

@@ -33,6 +33,7 @@
 #include "codec/frame_order.h"
 #include "codec/predictors.h"
 #include "codec/stream.h"
+#include "common/portable.h"
 #include "layers/layers.h"
 
 namespace strata {
@@ -60,7 +61,7 @@ inline int magnitude_class(const uint32_t* magnitude, Neighbourhood n) {
   const uint64_t twice = 2 * sum;  // as the division did (wraps only for corrupt magnitudes)
   const uint64_t count = n.count;
   if (twice < count) return 0;  // t = 0: no digits
-  const int shift = __builtin_clzll(count) - __builtin_clzll(twice);  // >= 0 since twice >= count
+  const int shift = leading_zeros(count) - leading_zeros(twice);  // >= 0 since twice >= count
   const int j = shift - ((count << shift) > twice ? 1 : 0);
   return j + 1 < kMagnitudeClasses - 1 ? j + 1 : kMagnitudeClasses - 1;
 }
@@ -68,7 +69,7 @@ inline int magnitude_class(const uint32_t* magnitude, Neighbourhood n) {
 // Codes the three residuals of vertex v (context set base ctx) and records its magnitude, the
 // context of later vertices.
 template <class Coder>
-__attribute__((always_inline)) inline void code_vertex(Coder& coder, int ctx, uint32_t v, const int32_t prediction[3],
+STRATA_ALWAYS_INLINE void code_vertex(Coder& coder, int ctx, uint32_t v, const int32_t prediction[3],
                                                        int32_t* cur, uint32_t* magnitude) {
   int32_t* p = cur + size_t(v) * 3;
   uint32_t m = 0;

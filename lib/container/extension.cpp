@@ -36,7 +36,7 @@ ParsedExtension parse_extension(const gltf::Document& doc, const json& ext, cons
   try {
     p.header = parse_header(data, size, &p.header_size, &sizes);
   } catch (const Error& e) {
-    throw Error(where + ".header: " + e.what());
+    throw e.prefixed(where + ".header: ");
   }
   require(p.header_size == size, where + ".header: bufferView holds " + std::to_string(size) +
                                      " bytes, the stream header " + std::to_string(p.header_size));

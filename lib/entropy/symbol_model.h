@@ -20,7 +20,8 @@
 
 #include <cstdint>
 
-#if defined(__SSE2__)
+#include "common/portable.h"
+#if STRATA_HAVE_SSE2
 #include <emmintrin.h>
 #endif
 
@@ -67,14 +68,14 @@ struct SymbolModel {
   // The symbol whose interval holds slot (0 <= slot < 32768): the number of i in 1..15 with
   // cdf[i] <= slot.
   int find(uint32_t slot) const {
-#if defined(__SSE2__)
+#if STRATA_HAVE_SSE2
     const __m128i v = _mm_set1_epi16(int16_t(slot));
     const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cdf + 1));
     const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cdf + 9));
     // Lanes with cdf[i] > slot; cdf[16] (read as -32768) compares false and is forced true.
     const __m128i gt = _mm_packs_epi16(_mm_cmpgt_epi16(lo, v), _mm_cmpgt_epi16(hi, v));
     const uint32_t mask = uint32_t(_mm_movemask_epi8(gt)) | 0x8000u;
-    return __builtin_ctz(mask);  // the table is increasing: lanes > slot are a suffix
+    return trailing_zeros(mask);  // the table is increasing: lanes > slot are a suffix
 #else
     return find_portable(slot);
 #endif
@@ -84,7 +85,7 @@ struct SymbolModel {
   void update(int s) {
     const int shift = kSymbolFirstShift + updates / kSymbolUpdatesPerShift;
     updates = uint8_t(updates + (updates < kSymbolWarmUp));
-#if defined(__SSE2__)
+#if STRATA_HAVE_SSE2
     // d / 2^shift away from zero: d >> shift (floor) where d <= 0, ((d - 1) >> shift) + 1
     // (ceiling) where d > 0; arithmetic shifts. With the mask g = -1 where d > 0, else 0, both are
     // ((d + g) >> shift) - g. d is in (-32768, 32768) and d + g >= 0 where g = -1: no overflow in

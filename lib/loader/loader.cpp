@@ -20,15 +20,32 @@ using nlohmann::json;
 
 namespace {
 
+ErrorCode code_of(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::corrupt: return ErrorCode::corrupt;
+    case ErrorKind::unsupported: return ErrorCode::unsupported;
+    case ErrorKind::memory_limit: return ErrorCode::memory_limit;
+    case ErrorKind::invalid_argument: return ErrorCode::invalid_argument;
+    case ErrorKind::io: return ErrorCode::io;
+  }
+  return ErrorCode::corrupt;
+}
+
+Status invalid(std::string message) { return Status::failure(std::move(message), ErrorCode::invalid_argument); }
+
+// Any other exception comes from reading the file (nlohmann::json's, std::length_error on a size
+// no check caught): corrupt data.
 template <class F>
 Status guarded(F&& body) {
   try {
     body();
     return {};
   } catch (const std::bad_alloc&) {
-    return Status::failure("out of memory");
+    return Status::failure("out of memory", ErrorCode::memory_limit);
+  } catch (const Error& e) {
+    return Status::failure(e.what(), code_of(e.kind()));
   } catch (const std::exception& e) {
-    return Status::failure(e.what());
+    return Status::failure(e.what(), ErrorCode::corrupt);
   }
 }
 
@@ -80,10 +97,17 @@ struct FrameDecoder::State {
   const File::Impl::Prim* prim = nullptr;
   std::unique_ptr<SequenceDecoder> decoder;
   std::vector<uint32_t> kept;   // empty: all vertices
-  std::vector<float> frame;     // V * 3
+  std::vector<float> frame;     // V * 3 (next)
+  std::vector<int32_t> grid;    // V * 3 (next_grid)
   bool deltas = false;
   uint32_t first = 0, last = 0;
   uint32_t vertex_count = 0;
+  Status failed;  // the first error: a decoder that failed is not continued
+
+  // Decodes the next frame of the range with decode(frame index) -> false after the last one
+  // (which fills `frame` or `grid`), then write() writes it out.
+  template <class Decode, class Write>
+  Status step(uint32_t* frame_index, bool* done, Decode decode, Write write);
 };
 
 namespace {
@@ -105,7 +129,7 @@ std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const Buff
     // before the application's loader ever sees the name.
     const std::string name = gltf::detail::relative_uri_path(uri, "external buffer");
     std::vector<uint8_t> bytes;
-    require(loader && loader(name, &bytes), "external buffer '" + uri + "' is not available");
+    require(loader && loader(name, &bytes), "external buffer '" + uri + "' is not available", ErrorKind::io);
     budget.take(bytes.size() / 3 * 4 + 4, "external buffers");
     b["uri"] = "data:application/octet-stream;base64," + base64(bytes);
     changed = true;
@@ -129,14 +153,14 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     held += amount;
   };
   take(0, "decoded buffers");
-  require(container::is_compressed(doc), "the file does not use STRATA_morph_compression");
+  require(container::is_compressed(doc), "the file does not use STRATA_morph_compression", ErrorKind::unsupported);
   for (const char* key : {"extensionsRequired"})
     if (doc.json.contains(key))
       for (const json& e : doc.json[key]) {
         std::string n = e.is_string() ? e.get<std::string>() : std::string();
         require(n == container::kExtensionName || n == "KHR_mesh_quantization" || n.compare(0, 13, "KHR_materials") == 0 ||
                     n == "KHR_texture_transform" || n == "KHR_texture_basisu" || n == "EXT_texture_webp",
-                "the file requires extension " + n + ", which this loader does not support");
+                "the file requires extension " + n + ", which this loader does not support", ErrorKind::unsupported);
       }
   for (const container::CompressedInfo& c : container::list_compressed(doc)) {
     File::Impl::Prim p;
@@ -148,7 +172,7 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     p.chunks = ext.chunks;
     const uint32_t V = p.header.vertex_count;
     require(!prim.contains("mode") || (prim["mode"].is_number_integer() && prim["mode"].get<int64_t>() == 4),
-            where + ": must be a triangle list (mode 4)");
+            where + ": must be a triangle list (mode 4)", ErrorKind::unsupported);
     const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
     require(prim.contains("indices"), where + ": has no indices");
     p.indices = gltf::read_indices(doc, int(gltf::detail::get_index(prim, "indices", accessors, where)));
@@ -191,6 +215,7 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     info.layer_vertex_counts = p.header.layer_vertex_counts;
     info.layer_bytes = c.layer_bytes;
     info.step = p.header.step;
+    info.error_bound = p.header.error_bound;
     auto times = gltf::detail::animation_frame_times(doc, size_t(c.mesh), p.header.frame_count - 1);
     info.times = times ? *times : gltf::detail::default_frame_times(p.header.frame_count);
     impl.prims.push_back(std::move(p));
@@ -217,20 +242,28 @@ uint32_t clamp_layer(const File::Impl::Prim& p, uint32_t max_layer) {
   return max_layer == 0 || max_layer > p.header.layer_count ? p.header.layer_count : max_layer;
 }
 
-// One decoded frame (all V vertices) to the caller's buffer: the kept vertices (all when empty),
-// as positions or as deltas to frame 0.
-void write_frame(const File::Impl::Prim& p, const std::vector<uint32_t>& kept, bool deltas, const std::vector<float>& frame,
-                 float* out) {
-  const float* base = p.frame0.data();
-  if (kept.empty()) {
-    for (size_t i = 0; i < frame.size(); ++i) out[i] = deltas ? container::detail::target_delta(base[i], frame[i]) : frame[i];
-    return;
+// One decoded frame (all V vertices, 3 values each) to the caller's buffer: the kept vertices (all
+// when empty), vertex i at out + i * stride bytes (0: tightly packed), each coordinate value(src)
+// of its index in the frame.
+template <class T, class Value>
+void write_vertices(const std::vector<uint32_t>& kept, uint32_t vertex_count, size_t stride, void* out, Value value) {
+  const size_t n = kept.empty() ? vertex_count : kept.size();
+  if (stride == 0) stride = 3 * sizeof(T);
+  uint8_t* bytes = static_cast<uint8_t*>(out);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t src = (kept.empty() ? i : size_t(kept[i])) * 3;
+    const T xyz[3] = {value(src), value(src + 1), value(src + 2)};
+    std::memcpy(bytes + i * stride, xyz, sizeof xyz);
   }
-  for (size_t i = 0; i < kept.size(); ++i)
-    for (size_t k = 0; k < 3; ++k) {
-      size_t src = size_t(kept[i]) * 3 + k;
-      out[i * 3 + k] = deltas ? container::detail::target_delta(base[src], frame[src]) : frame[src];
-    }
+}
+
+// Positions, or deltas to frame 0.
+void write_frame(const File::Impl::Prim& p, const std::vector<uint32_t>& kept, bool deltas, const std::vector<float>& frame,
+                 float* out, size_t stride = 0) {
+  const float* base = p.frame0.data();
+  write_vertices<float>(kept, p.header.vertex_count, stride, out, [&](size_t i) {
+    return deltas ? container::detail::target_delta(base[i], frame[i]) : frame[i];
+  });
 }
 
 }  // namespace
@@ -241,7 +274,7 @@ File::File(File&&) noexcept = default;
 File& File::operator=(File&&) noexcept = default;
 
 Status File::open(const uint8_t* data, size_t size, const BufferLoader& loader, File* out, const OpenOptions& options) {
-  if (!out) return Status::failure("no output File given");
+  if (!out) return invalid("no output File given");
   return guarded([&] {
     require(data != nullptr || size == 0, "no data");
     auto impl = std::make_shared<Impl>();
@@ -271,7 +304,7 @@ const PrimitiveInfo& File::primitive(size_t index) const {
 }
 
 Status File::decode_static(size_t index, uint32_t max_layer, StaticMesh* out) const {
-  if (!impl_ || index >= impl_->prims.size() || !out) return Status::failure("no such primitive");
+  if (!impl_ || index >= impl_->prims.size() || !out) return invalid("no such primitive");
   return guarded([&] {
     const Impl::Prim& p = impl_->prims[index];
     uint32_t l = clamp_layer(p, max_layer);
@@ -301,10 +334,10 @@ Status File::decode_static(size_t index, uint32_t max_layer, StaticMesh* out) co
 }
 
 Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool deltas, float* out) const {
-  if (!out) return Status::failure("no output buffer");
-  if (!impl_ || index >= impl_->prims.size()) return Status::failure("no such primitive");
+  if (!out) return invalid("no output buffer");
+  if (!impl_ || index >= impl_->prims.size()) return invalid("no such primitive");
   const Impl::Prim& p = impl_->prims[index];
-  if (frame >= p.header.frame_count) return Status::failure("frame " + std::to_string(frame) + " is out of range");
+  if (frame >= p.header.frame_count) return invalid("frame " + std::to_string(frame) + " is out of range");
   Impl::Cursor& c = *impl_->cursors[index];
   std::unique_lock<std::mutex> lock(c.mutex, std::try_to_lock);
   if (!lock.owns_lock()) {
@@ -315,7 +348,7 @@ Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool
     uint32_t f = 0;
     bool done = false;
     s = d.next(out, &f, &done);
-    if (s && done) return Status::failure("frame " + std::to_string(frame) + " is out of range");
+    if (s && done) return invalid("frame " + std::to_string(frame) + " is out of range");
     return s;
   }
   Status status = guarded([&] {
@@ -341,7 +374,7 @@ Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool
 }
 
 Status File::compute_normals(size_t index, uint32_t max_layer, const float* positions, float* normals) const {
-  if (!impl_ || index >= impl_->prims.size() || !positions || !normals) return Status::failure("no such primitive");
+  if (!impl_ || index >= impl_->prims.size() || !positions || !normals) return invalid("no such primitive");
   return guarded([&] {
     const Impl::Prim& p = impl_->prims[index];
     uint32_t l = clamp_layer(p, max_layer);
@@ -371,7 +404,7 @@ FrameDecoder& FrameDecoder::operator=(FrameDecoder&&) noexcept = default;
 
 Status FrameDecoder::open(const File& file, size_t index, uint32_t max_layer, bool deltas, uint32_t first, uint32_t last) {
   state_.reset();
-  if (!file.impl_ || index >= file.impl_->prims.size()) return Status::failure("no such primitive");
+  if (!file.impl_ || index >= file.impl_->prims.size()) return invalid("no such primitive");
   return guarded([&] {
     auto s = std::make_unique<State>();
     s->file = file.impl_;
@@ -391,23 +424,42 @@ Status FrameDecoder::open(const File& file, size_t index, uint32_t max_layer, bo
 
 uint32_t FrameDecoder::vertex_count() const { return state_ ? state_->vertex_count : 0; }
 
-Status FrameDecoder::next(float* out, uint32_t* frame, bool* done) {
-  if (!state_ || !out || !done) return Status::failure("decoder not open");
-  return guarded([&] {
-    State& s = *state_;
-    const File::Impl::Prim& p = *s.prim;
+template <class Decode, class Write>
+Status FrameDecoder::State::step(uint32_t* frame_index, bool* done, Decode decode, Write write) {
+  if (!failed) return failed;
+  failed = guarded([&] {
     *done = false;
     uint32_t f = 0;
     // Frames come out in display order; skip those before the range.
     for (;;) {
-      if (!s.decoder->next(s.frame.data(), &f) || f >= s.last) {
+      if (!decode(&f) || f >= last) {
         *done = true;
         return;
       }
-      if (f >= s.first) break;
+      if (f >= first) break;
     }
-    if (frame) *frame = f;
-    write_frame(p, s.kept, s.deltas, s.frame, out);
+    if (frame_index) *frame_index = f;
+    write();
+  });
+  return failed;
+}
+
+Status FrameDecoder::next(float* out, uint32_t* frame, bool* done, size_t stride) {
+  if (!state_ || !out || !done) return invalid("decoder not open");
+  if (stride != 0 && stride < 3 * sizeof(float)) return invalid("stride below 12 bytes");
+  State& s = *state_;
+  return s.step(frame, done, [&](uint32_t* f) { return s.decoder->next(s.frame.data(), f); },
+                [&] { write_frame(*s.prim, s.kept, s.deltas, s.frame, out, stride); });
+}
+
+Status FrameDecoder::next_grid(int32_t* out, uint32_t* frame, bool* done, size_t stride) {
+  if (!state_ || !out || !done) return invalid("decoder not open");
+  if (stride != 0 && stride < 3 * sizeof(int32_t)) return invalid("stride below 12 bytes");
+  State& s = *state_;
+  if (s.deltas) return invalid("grid output is for positions, not deltas");
+  s.grid.resize(s.frame.size());
+  return s.step(frame, done, [&](uint32_t* f) { return s.decoder->next_grid(s.grid.data(), f); }, [&] {
+    write_vertices<int32_t>(s.kept, s.prim->header.vertex_count, stride, out, [&](size_t i) { return s.grid[i]; });
   });
 }
 

@@ -1,4 +1,5 @@
 // The C API (strata_c.h) over the C++ loader: handles own C++ objects; no exception crosses.
+#include <algorithm>
 #include <cstring>
 #include <new>
 
@@ -15,17 +16,38 @@ struct strata_decoder {
 
 namespace {
 
-int fail(const std::string& message, char* error, size_t error_size) {
+static_assert(-int(strata::ErrorCode::corrupt) == STRATA_ERROR_CORRUPT &&
+                  -int(strata::ErrorCode::unsupported) == STRATA_ERROR_UNSUPPORTED &&
+                  -int(strata::ErrorCode::memory_limit) == STRATA_ERROR_MEMORY_LIMIT &&
+                  -int(strata::ErrorCode::invalid_argument) == STRATA_ERROR_INVALID_ARGUMENT &&
+                  -int(strata::ErrorCode::io) == STRATA_ERROR_IO,
+              "the C codes are the C++ ones negated");
+
+// Copies the message to the caller's buffer and returns the C code of s (0 when ok).
+int report(const strata::Status& s, char* error, size_t error_size) {
+  if (s.ok) return STRATA_OK;
   if (error && error_size > 0) {
-    size_t n = std::min(message.size(), error_size - 1);
-    std::memcpy(error, message.data(), n);
+    size_t n = std::min(s.message.size(), error_size - 1);
+    std::memcpy(error, s.message.data(), n);
     error[n] = '\0';
   }
-  return -1;
+  return -int(s.code);
 }
 
-int report(const strata::Status& s, char* error, size_t error_size) {
-  return s.ok ? 0 : fail(s.message, error, error_size);
+int invalid(const char* message, char* error, size_t error_size) {
+  return report(strata::Status::failure(message, strata::ErrorCode::invalid_argument), error, error_size);
+}
+
+const strata::PrimitiveInfo* primitive(const strata_file* file, size_t index) {
+  return file && index < file->file.primitive_count() ? &file->file.primitive(index) : nullptr;
+}
+
+// Copies up to capacity of `values` to out (when not NULL) and their number to *count.
+template <class T>
+int copy_out(const std::vector<T>& values, T* out, size_t capacity, size_t* count) {
+  if (count) *count = values.size();
+  if (out) std::copy_n(values.begin(), std::min(capacity, values.size()), out);
+  return STRATA_OK;
 }
 
 }  // namespace
@@ -39,11 +61,17 @@ strata_file* strata_open(const uint8_t* data, size_t size, strata_buffer_callbac
 
 strata_file* strata_open_with_limit(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user,
                                     uint64_t max_memory, char* error, size_t error_size) {
+  strata_file* f = nullptr;
+  strata_open_status(data, size, callback, user, max_memory, &f, error, error_size);
+  return f;
+}
+
+int strata_open_status(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user,
+                       uint64_t max_memory, strata_file** out, char* error, size_t error_size) {
+  if (!out) return invalid("no output pointer", error, error_size);
+  *out = nullptr;
   strata_file* f = new (std::nothrow) strata_file;
-  if (!f) {
-    fail("out of memory", error, error_size);
-    return nullptr;
-  }
+  if (!f) return report(strata::Status::failure("out of memory", strata::ErrorCode::memory_limit), error, error_size);
   strata::BufferLoader loader;
   if (callback)
     loader = [callback, user](const std::string& uri, std::vector<uint8_t>* bytes) {
@@ -57,104 +85,136 @@ strata_file* strata_open_with_limit(const uint8_t* data, size_t size, strata_buf
   options.max_memory = max_memory;
   strata::Status s = strata::File::open(data, size, loader, &f->file, options);
   if (!s) {
-    fail(s.message, error, error_size);
     delete f;
-    return nullptr;
+    return report(s, error, error_size);
   }
-  return f;
+  *out = f;
+  return STRATA_OK;
 }
 
 void strata_close(strata_file* file) { delete file; }
 
+int strata_version(void) { return STRATA_VERSION; }
+
 size_t strata_primitive_count(const strata_file* file) { return file ? file->file.primitive_count() : 0; }
 
 int strata_get_primitive_info(const strata_file* file, size_t index, strata_primitive_info* info) {
-  if (!file || !info || index >= file->file.primitive_count()) return -1;
-  const strata::PrimitiveInfo& p = file->file.primitive(index);
-  info->mesh = p.mesh;
-  info->primitive = p.primitive;
-  info->vertex_count = p.vertex_count;
-  info->triangle_count = p.triangle_count;
-  info->frame_count = p.frame_count;
-  info->layer_count = p.layer_count;
-  info->step = p.step;
-  return 0;
+  const strata::PrimitiveInfo* p = primitive(file, index);
+  if (!p || !info) return STRATA_ERROR_INVALID_ARGUMENT;
+  info->mesh = p->mesh;
+  info->primitive = p->primitive;
+  info->vertex_count = p->vertex_count;
+  info->triangle_count = p->triangle_count;
+  info->frame_count = p->frame_count;
+  info->layer_count = p->layer_count;
+  info->step = p->step;
+  info->error_bound = p->error_bound;
+  info->name = p->name.c_str();
+  return STRATA_OK;
+}
+
+int strata_get_frame_times(const strata_file* file, size_t index, float* times, size_t capacity, size_t* count) {
+  const strata::PrimitiveInfo* p = primitive(file, index);
+  if (!p) return STRATA_ERROR_INVALID_ARGUMENT;
+  return copy_out(p->times, times, capacity, count);
+}
+
+int strata_get_layers(const strata_file* file, size_t index, uint32_t* vertex_counts, uint64_t* bytes,
+                      size_t capacity, size_t* count) {
+  const strata::PrimitiveInfo* p = primitive(file, index);
+  if (!p) return STRATA_ERROR_INVALID_ARGUMENT;
+  copy_out(p->layer_vertex_counts, vertex_counts, capacity, count);
+  return copy_out(p->layer_bytes, bytes, capacity, nullptr);
 }
 
 uint32_t strata_vertex_count(const strata_file* file, size_t index, uint32_t max_layer) {
-  if (!file || index >= file->file.primitive_count()) return 0;
-  const strata::PrimitiveInfo& p = file->file.primitive(index);
-  if (max_layer == 0 || max_layer > p.layer_count) max_layer = p.layer_count;
+  const strata::PrimitiveInfo* p = primitive(file, index);
+  if (!p) return 0;
+  if (max_layer == 0 || max_layer > p->layer_count) max_layer = p->layer_count;
   uint32_t n = 0;
-  for (uint32_t l = 0; l < max_layer; ++l) n += p.layer_vertex_counts[l];
+  for (uint32_t l = 0; l < max_layer; ++l) n += p->layer_vertex_counts[l];
   return n;
 }
 
 int strata_decode_indices(const strata_file* file, size_t index, uint32_t max_layer, uint32_t* indices,
                           size_t capacity, size_t* count, char* error, size_t error_size) {
-  if (!file || !count) return fail("no file or count", error, error_size);
+  if (!file || !count) return invalid("no file or count", error, error_size);
   strata::StaticMesh m;
   strata::Status s = file->file.decode_static(index, max_layer, &m);
   if (!s) return report(s, error, error_size);
-  *count = m.indices.size();
-  if (indices && capacity) std::memcpy(indices, m.indices.data(), std::min(capacity, m.indices.size()) * 4);
-  return 0;
+  return copy_out(m.indices, indices, capacity, count);
 }
 
 int strata_decode_attribute(const strata_file* file, size_t index, uint32_t max_layer, const char* name, void* data,
                             size_t capacity, size_t* bytes, int* component_type, int* components, char* error,
                             size_t error_size) {
-  if (!file || !name) return fail("no file or name", error, error_size);
+  if (!file || !name) return invalid("no file or name", error, error_size);
   strata::StaticMesh m;
   strata::Status s = file->file.decode_static(index, max_layer, &m);
   if (!s) return report(s, error, error_size);
   for (const strata::Attribute& a : m.attributes) {
     if (a.name != name) continue;
-    if (bytes) *bytes = a.data.size();
     if (component_type) *component_type = a.component_type;
     if (components) *components = a.components;
-    if (data && capacity) std::memcpy(data, a.data.data(), std::min(capacity, a.data.size()));
-    return 0;
+    return copy_out(a.data, static_cast<uint8_t*>(data), capacity, bytes);
   }
-  return fail(std::string("no static attribute ") + name, error, error_size);
+  return report(strata::Status::failure(std::string("no static attribute ") + name, strata::ErrorCode::invalid_argument),
+                error, error_size);
 }
 
 int strata_decode_frame(const strata_file* file, size_t index, uint32_t frame, uint32_t max_layer, int deltas,
                         float* out, char* error, size_t error_size) {
-  if (!file) return fail("no file", error, error_size);
+  if (!file) return invalid("no file", error, error_size);
   return report(file->file.decode_frame(index, frame, max_layer, deltas != 0, out), error, error_size);
 }
 
 int strata_compute_normals(const strata_file* file, size_t index, uint32_t max_layer, const float* positions,
                            float* normals, char* error, size_t error_size) {
-  if (!file) return fail("no file", error, error_size);
+  if (!file) return invalid("no file", error, error_size);
   return report(file->file.compute_normals(index, max_layer, positions, normals), error, error_size);
 }
 
 strata_decoder* strata_decoder_create(const strata_file* file, size_t index, uint32_t max_layer, int deltas,
                                       uint32_t first, uint32_t last, char* error, size_t error_size) {
-  if (!file) {
-    fail("no file", error, error_size);
-    return nullptr;
-  }
-  strata_decoder* d = new (std::nothrow) strata_decoder;
-  if (!d) {
-    fail("out of memory", error, error_size);
-    return nullptr;
-  }
-  strata::Status s = d->decoder.open(file->file, index, max_layer, deltas != 0, first, last);
-  if (!s) {
-    fail(s.message, error, error_size);
-    delete d;
-    return nullptr;
-  }
+  strata_decoder* d = nullptr;
+  strata_decoder_create_status(file, index, max_layer, deltas, first, last, &d, error, error_size);
   return d;
 }
 
+int strata_decoder_create_status(const strata_file* file, size_t index, uint32_t max_layer, int deltas, uint32_t first,
+                                 uint32_t last, strata_decoder** out, char* error, size_t error_size) {
+  if (!out) return invalid("no output pointer", error, error_size);
+  *out = nullptr;
+  if (!file) return invalid("no file", error, error_size);
+  strata_decoder* d = new (std::nothrow) strata_decoder;
+  if (!d) return report(strata::Status::failure("out of memory", strata::ErrorCode::memory_limit), error, error_size);
+  strata::Status s = d->decoder.open(file->file, index, max_layer, deltas != 0, first, last);
+  if (!s) {
+    delete d;
+    return report(s, error, error_size);
+  }
+  *out = d;
+  return STRATA_OK;
+}
+
 int strata_decoder_next(strata_decoder* decoder, float* out, uint32_t* frame, char* error, size_t error_size) {
-  if (!decoder) return fail("no decoder", error, error_size);
+  return strata_decoder_next_strided(decoder, out, 0, frame, error, error_size);
+}
+
+int strata_decoder_next_strided(strata_decoder* decoder, float* out, size_t stride, uint32_t* frame, char* error,
+                                size_t error_size) {
+  if (!decoder) return invalid("no decoder", error, error_size);
   bool done = false;
-  strata::Status s = decoder->decoder.next(out, frame, &done);
+  strata::Status s = decoder->decoder.next(out, frame, &done, stride);
+  if (!s) return report(s, error, error_size);
+  return done ? 0 : 1;
+}
+
+int strata_decoder_next_grid(strata_decoder* decoder, int32_t* out, size_t stride, uint32_t* frame, char* error,
+                             size_t error_size) {
+  if (!decoder) return invalid("no decoder", error, error_size);
+  bool done = false;
+  strata::Status s = decoder->decoder.next_grid(out, frame, &done, stride);
   if (!s) return report(s, error, error_size);
   return done ? 0 : 1;
 }

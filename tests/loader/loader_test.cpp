@@ -6,10 +6,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "container/container.h"
 #include "gltf/gltf.h"
@@ -302,7 +306,8 @@ TEST_F(Loader, CApi) {
   std::vector<uint32_t> idx(count);
   ASSERT_EQ(strata_decode_indices(f, 0, 0, idx.data(), idx.size(), &count, error, sizeof error), 0);
   EXPECT_EQ(idx, reference_.indices);
-  EXPECT_EQ(strata_decode_attribute(f, 0, 0, "NORMAL", nullptr, 0, &count, nullptr, nullptr, error, sizeof error), -1);
+  EXPECT_EQ(strata_decode_attribute(f, 0, 0, "NORMAL", nullptr, 0, &count, nullptr, nullptr, error, sizeof error),
+            STRATA_ERROR_INVALID_ARGUMENT);
   EXPECT_NE(std::string(error).find("NORMAL"), std::string::npos);
   strata_decoder* d = strata_decoder_create(f, 0, 0, 0, 0, 0, error, sizeof error);
   ASSERT_NE(d, nullptr) << error;
@@ -320,6 +325,244 @@ TEST_F(Loader, CApi) {
   strata_close(f);
   EXPECT_EQ(strata_open(bytes_.data(), 10, nullptr, nullptr, error, sizeof error), nullptr);
   EXPECT_GT(std::string(error).size(), 0u);
+}
+
+// The GLB with its JSON chunk rewritten by edit (the BIN chunk kept as it is).
+std::vector<uint8_t> edit_glb_json(const std::vector<uint8_t>& glb, const std::function<void(nlohmann::json&)>& edit) {
+  uint32_t json_size = 0;
+  std::memcpy(&json_size, &glb[12], 4);
+  nlohmann::json j = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + json_size);
+  edit(j);
+  std::string text = j.dump();
+  while (text.size() % 4) text += ' ';
+  std::vector<uint8_t> out(glb.begin(), glb.begin() + 12);
+  const uint32_t size = uint32_t(text.size());
+  out.insert(out.end(), reinterpret_cast<const uint8_t*>(&size), reinterpret_cast<const uint8_t*>(&size) + 4);
+  out.insert(out.end(), {'J', 'S', 'O', 'N'});
+  out.insert(out.end(), text.begin(), text.end());
+  out.insert(out.end(), glb.begin() + 20 + json_size, glb.end());
+  const uint32_t total = uint32_t(out.size());
+  std::memcpy(&out[8], &total, 4);
+  return out;
+}
+
+// Offset in the GLB of the stream header (its magic "STRM").
+size_t stream_header_offset(const std::vector<uint8_t>& glb) {
+  const char magic[] = "STRM";
+  auto it = std::search(glb.begin(), glb.end(), magic, magic + 4);
+  return size_t(it - glb.begin());
+}
+
+// issue 17: every failure carries a code an application can act on, in C++ and (negated) in C.
+TEST_F(Loader, EveryFailureHasItsCode) {
+  EXPECT_EQ(Status().code, ErrorCode::none);
+  File f;
+  auto open = [&f](const std::vector<uint8_t>& b, uint64_t cap = OpenOptions{}.max_memory) {
+    OpenOptions o;
+    o.max_memory = cap;
+    return File::open(b.data(), b.size(), BufferLoader(), &f, o);
+  };
+  auto code_of = [&](const std::vector<uint8_t>& b) { return open(b).code; };
+  // Corrupt or truncated data.
+  EXPECT_EQ(code_of({bytes_.begin(), bytes_.begin() + std::ptrdiff_t(bytes_.size() / 2)}), ErrorCode::corrupt);
+  EXPECT_EQ(code_of({bytes_.begin(), bytes_.begin() + 11}), ErrorCode::corrupt);
+  std::vector<uint8_t> bad_json = bytes_;
+  bad_json[21] = '!';
+  EXPECT_EQ(code_of(bad_json), ErrorCode::corrupt);
+  const size_t header = stream_header_offset(bytes_);
+  ASSERT_LT(header, bytes_.size());
+  std::vector<uint8_t> bad_magic = bytes_;
+  bad_magic[header] = 'X';
+  EXPECT_EQ(code_of(bad_magic), ErrorCode::corrupt);
+  // Unsupported: a newer stream version, a required extension this loader lacks, a file without
+  // the extension, a primitive that is not a triangle list.
+  std::vector<uint8_t> v4 = bytes_;
+  ++v4[header + 4];
+  Status s = open(v4);
+  EXPECT_EQ(s.code, ErrorCode::unsupported) << s.message;
+  EXPECT_NE(s.message.find("version"), std::string::npos) << s.message;
+  EXPECT_EQ(code_of(edit_glb_json(bytes_, [](nlohmann::json& j) { j["extensionsRequired"].push_back("EXT_unknown"); })),
+            ErrorCode::unsupported);
+  EXPECT_EQ(code_of(edit_glb_json(bytes_, [](nlohmann::json& j) { j["meshes"][0]["primitives"][0]["mode"] = 1; })),
+            ErrorCode::unsupported);
+  std::vector<uint8_t> plain = slurp(std::string(STRATA_SOURCE_DIR) + "/samples/cloth.glb");
+  EXPECT_EQ(code_of(plain), ErrorCode::unsupported);
+  // The memory cap.
+  s = open(bytes_, 4096);
+  EXPECT_EQ(s.code, ErrorCode::memory_limit) << s.message;
+  // I/O: an external buffer the loader cannot supply.
+  std::vector<uint8_t> text = slurp(dir_ + "/c.gltf");
+  EXPECT_EQ(code_of(text), ErrorCode::io);
+  // Invalid arguments.
+  std::vector<float> out(size_t(file_.primitive(0).vertex_count) * 3);
+  EXPECT_EQ(file_.decode_frame(7, 0, 0, false, out.data()).code, ErrorCode::invalid_argument);
+  EXPECT_EQ(file_.decode_frame(0, 100000, 0, false, out.data()).code, ErrorCode::invalid_argument);
+  EXPECT_EQ(file_.decode_frame(0, 0, 0, false, nullptr).code, ErrorCode::invalid_argument);
+  FrameDecoder d;
+  EXPECT_EQ(d.open(file_, 5).code, ErrorCode::invalid_argument);
+  EXPECT_EQ(File::open(bytes_.data(), bytes_.size(), BufferLoader(), nullptr).code, ErrorCode::invalid_argument);
+
+  // C: the same codes, negated.
+  char error[256] = {0};
+  strata_file* c = nullptr;
+  EXPECT_EQ(strata_open_status(v4.data(), v4.size(), nullptr, nullptr, uint64_t(1) << 30, &c, error, sizeof error),
+            STRATA_ERROR_UNSUPPORTED);
+  EXPECT_EQ(c, nullptr);
+  EXPECT_NE(std::string(error).find("version"), std::string::npos) << error;
+  EXPECT_EQ(strata_open_status(bytes_.data(), 11, nullptr, nullptr, uint64_t(1) << 30, &c, error, sizeof error),
+            STRATA_ERROR_CORRUPT);
+  EXPECT_EQ(strata_open_status(bytes_.data(), bytes_.size(), nullptr, nullptr, 4096, &c, error, sizeof error),
+            STRATA_ERROR_MEMORY_LIMIT);
+  EXPECT_EQ(strata_open_status(text.data(), text.size(), nullptr, nullptr, uint64_t(1) << 30, &c, error, sizeof error),
+            STRATA_ERROR_IO);
+  ASSERT_EQ(strata_open_status(bytes_.data(), bytes_.size(), nullptr, nullptr, uint64_t(1) << 30, &c, error, sizeof error),
+            STRATA_OK);
+  strata_decoder* cd = nullptr;
+  EXPECT_EQ(strata_decoder_create_status(c, 3, 0, 0, 0, 0, &cd, error, sizeof error), STRATA_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(strata_decode_frame(c, 0, 100000, 0, 0, out.data(), error, sizeof error), STRATA_ERROR_INVALID_ARGUMENT);
+  strata_close(c);
+}
+
+// issue 17: after an error a FrameDecoder (and a strata_decoder) stays failed: it returns the
+// same error and writes no further frame. Bytes of the first layer's chunk are flipped one at a
+// time until decoding fails part-way.
+TEST_F(Loader, ADecoderThatFailedStaysFailed) {
+  const nlohmann::json& ext = compressed_.json["meshes"][0]["primitives"][0]["extensions"]["STRATA_morph_compression"];
+  const nlohmann::json& view = compressed_.json["bufferViews"][ext["layers"][0].get<size_t>()];
+  uint32_t json_size = 0;
+  std::memcpy(&json_size, &bytes_[12], 4);
+  const size_t chunk = 20 + json_size + 8 + view.value("byteOffset", size_t(0));
+  const size_t length = view["byteLength"].get<size_t>();
+  bool failed_midway = false;
+  for (size_t at = chunk + length / 2; at < chunk + length && !failed_midway; ++at) {
+    std::vector<uint8_t> bad = bytes_;
+    bad[at] ^= 0xFF;
+    File f;
+    FrameDecoder d;
+    if (!File::open(bad.data(), bad.size(), BufferLoader(), &f).ok || !d.open(f, 0).ok) continue;
+    std::vector<float> frame(size_t(d.vertex_count()) * 3);
+    uint32_t index = 0, frames = 0;
+    bool done = false;
+    Status s;
+    while ((s = d.next(frame.data(), &index, &done)).ok && !done) ++frames;
+    if (s.ok) continue;
+    failed_midway = frames > 0;
+    EXPECT_EQ(s.code, ErrorCode::corrupt) << s.message;
+    for (int again = 0; again < 3; ++again) {
+      std::fill(frame.begin(), frame.end(), -7.0f);
+      Status t = d.next(frame.data(), &index, &done);
+      EXPECT_FALSE(t.ok);
+      EXPECT_EQ(t.code, s.code);
+      EXPECT_EQ(t.message, s.message);
+      EXPECT_EQ(frame[0], -7.0f);
+    }
+    // The C decoder over the same bytes.
+    char error[256] = {0}, again[256] = {0};
+    strata_file* c = strata_open(bad.data(), bad.size(), nullptr, nullptr, error, sizeof error);
+    ASSERT_NE(c, nullptr) << error;
+    strata_decoder* cd = strata_decoder_create(c, 0, 0, 0, 0, 0, error, sizeof error);
+    ASSERT_NE(cd, nullptr) << error;
+    int r;
+    while ((r = strata_decoder_next(cd, frame.data(), &index, error, sizeof error)) == 1) {
+    }
+    EXPECT_EQ(r, STRATA_ERROR_CORRUPT);
+    EXPECT_EQ(strata_decoder_next(cd, frame.data(), &index, again, sizeof again), STRATA_ERROR_CORRUPT);
+    EXPECT_STREQ(again, error);
+    strata_decoder_destroy(cd);
+    strata_close(c);
+  }
+  EXPECT_TRUE(failed_midway) << "no flipped byte made the decode fail after its first frame";
+}
+
+// issue 17: frames into an interleaved buffer (a stride) and as grid integers equal the packed
+// float frames.
+TEST_F(Loader, StridedAndGridOutput) {
+  FrameDecoder packed, strided, grid, deltas;
+  ASSERT_TRUE(packed.open(file_, 0, 2).ok);
+  ASSERT_TRUE(strided.open(file_, 0, 2).ok);
+  ASSERT_TRUE(grid.open(file_, 0, 2).ok);
+  ASSERT_TRUE(deltas.open(file_, 0, 2, true).ok);
+  const size_t V = packed.vertex_count();
+  const double step = file_.primitive(0).step;
+  std::vector<float> a(V * 3), b(V * 8, -1.0f);
+  std::vector<int32_t> g(V * 4, 0);
+  uint32_t fa = 0, fb = 0, fg = 0, frames = 0;
+  bool done_a = false, done_b = false, done_g = false;
+  for (;;) {
+    ASSERT_TRUE(packed.next(a.data(), &fa, &done_a).ok);
+    ASSERT_TRUE(strided.next(b.data() + 2, &fb, &done_b, 8 * sizeof(float)).ok);
+    ASSERT_TRUE(grid.next_grid(g.data(), &fg, &done_g, 4 * sizeof(int32_t)).ok);
+    ASSERT_EQ(done_a, done_b);
+    ASSERT_EQ(done_a, done_g);
+    if (done_a) break;
+    ASSERT_EQ(fa, fb);
+    ASSERT_EQ(fa, fg);
+    for (size_t i = 0; i < V; ++i)
+      for (size_t k = 0; k < 3; ++k) {
+        ASSERT_EQ(b[i * 8 + 2 + k], a[i * 3 + k]);
+        ASSERT_EQ(float(double(g[i * 4 + k]) * step), a[i * 3 + k]);
+      }
+    for (size_t i = 0; i < V; ++i) ASSERT_EQ(b[i * 8 + 5], -1.0f);  // between vertices: untouched
+    ++frames;
+  }
+  EXPECT_EQ(frames, file_.primitive(0).frame_count);
+  bool done = false;
+  EXPECT_EQ(deltas.next_grid(g.data(), &fa, &done).code, ErrorCode::invalid_argument);
+  FrameDecoder more;
+  ASSERT_TRUE(more.open(file_, 0).ok);
+  EXPECT_EQ(more.next(a.data(), &fa, &done, 8).code, ErrorCode::invalid_argument);
+}
+
+// issue 17: the C API reports everything PrimitiveInfo holds (times, name, layers, error bound)
+// and decodes with a stride and as grid integers.
+TEST_F(Loader, CApiIsComplete) {
+  char error[256] = {0};
+  strata_file* f = strata_open(bytes_.data(), bytes_.size(), nullptr, nullptr, error, sizeof error);
+  ASSERT_NE(f, nullptr) << error;
+  const PrimitiveInfo& p = file_.primitive(0);
+  strata_primitive_info info;
+  ASSERT_EQ(strata_get_primitive_info(f, 0, &info), STRATA_OK);
+  EXPECT_EQ(info.error_bound, p.error_bound);
+  EXPECT_GT(info.error_bound, 0);
+  EXPECT_EQ(std::string(info.name), p.name);
+  size_t count = 0;
+  ASSERT_EQ(strata_get_frame_times(f, 0, nullptr, 0, &count), STRATA_OK);
+  std::vector<float> times(count);
+  ASSERT_EQ(strata_get_frame_times(f, 0, times.data(), times.size(), &count), STRATA_OK);
+  EXPECT_EQ(times, p.times);
+  ASSERT_EQ(strata_get_layers(f, 0, nullptr, nullptr, 0, &count), STRATA_OK);
+  std::vector<uint32_t> vertices(count);
+  std::vector<uint64_t> layer_bytes(count);
+  ASSERT_EQ(strata_get_layers(f, 0, vertices.data(), layer_bytes.data(), count, &count), STRATA_OK);
+  EXPECT_EQ(vertices, p.layer_vertex_counts);
+  EXPECT_EQ(layer_bytes, p.layer_bytes);
+  EXPECT_EQ(strata_get_layers(f, 4, nullptr, nullptr, 0, &count), STRATA_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(strata_version(), STRATA_VERSION);
+
+  strata_decoder* packed = strata_decoder_create(f, 0, 0, 0, 0, 0, error, sizeof error);
+  strata_decoder* strided = strata_decoder_create(f, 0, 0, 0, 0, 0, error, sizeof error);
+  strata_decoder* grid = strata_decoder_create(f, 0, 0, 0, 0, 0, error, sizeof error);
+  ASSERT_TRUE(packed && strided && grid) << error;
+  const size_t V = info.vertex_count;
+  std::vector<float> a(V * 3), b(V * 6);
+  std::vector<int32_t> g(V * 3);
+  uint32_t k = 0;
+  size_t frames = 0;
+  while (strata_decoder_next(packed, a.data(), &k, error, sizeof error) == 1) {
+    ASSERT_EQ(strata_decoder_next_strided(strided, b.data(), 6 * sizeof(float), &k, error, sizeof error), 1) << error;
+    ASSERT_EQ(strata_decoder_next_grid(grid, g.data(), 0, &k, error, sizeof error), 1) << error;
+    for (size_t i = 0; i < V * 3; ++i) {
+      ASSERT_EQ(b[i / 3 * 6 + i % 3], a[i]);
+      ASSERT_EQ(float(double(g[i]) * info.step), a[i]);
+    }
+    ++frames;
+  }
+  EXPECT_EQ(frames, info.frame_count);
+  EXPECT_EQ(strata_decoder_next_strided(strided, b.data(), 4, &k, error, sizeof error), STRATA_ERROR_INVALID_ARGUMENT);
+  strata_decoder_destroy(packed);
+  strata_decoder_destroy(strided);
+  strata_decoder_destroy(grid);
+  strata_close(f);
 }
 
 }  // namespace

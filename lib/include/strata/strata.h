@@ -19,14 +19,29 @@
 #include <string>
 #include <vector>
 
+#include "strata/version.h"
+
 namespace strata {
 
-// Success, or a message naming what is wrong with the input.
+// What kind of failure a Status is, for an application that acts on it (retry with a larger
+// cap, report a bad file, ask for a newer decoder). The C API returns the same values negated
+// (strata_c.h: STRATA_ERROR_*).
+enum class ErrorCode : int {
+  none = 0,              // success
+  corrupt = 1,           // corrupt or truncated data (the file, its JSON, a buffer, the stream)
+  unsupported = 2,       // a feature, extension or stream version this decoder does not implement
+  memory_limit = 3,      // OpenOptions::max_memory would be exceeded, or an allocation failed
+  invalid_argument = 4,  // a bad primitive index, frame, layer, range or null pointer
+  io = 5,                // an external buffer could not be read (the BufferLoader failed)
+};
+
+// Success, or a code and a message naming what is wrong.
 struct Status {
   bool ok = true;
   std::string message;
+  ErrorCode code = ErrorCode::none;
   explicit operator bool() const { return ok; }
-  static Status failure(std::string m) { return Status{false, std::move(m)}; }
+  static Status failure(std::string m, ErrorCode code) { return Status{false, std::move(m), code}; }
 };
 
 // Supplies an external buffer of a .gltf (its uri as written in the JSON, percent-decoded);
@@ -48,7 +63,8 @@ struct PrimitiveInfo {
   uint32_t layer_count = 0;      // L
   std::vector<uint32_t> layer_vertex_counts;  // vertices of layers 1..L; layers 1..l have their sum
   std::vector<uint64_t> layer_bytes;          // bytes a client fetches per layer
-  double step = 0;               // quantization step of the stream
+  double step = 0;               // quantization step of the stream: position = float(grid * step)
+  double error_bound = 0;        // max |decoded - original| per coordinate the encoder guaranteed
   std::vector<float> times;      // presentation time of each frame (seconds)
 };
 
@@ -141,8 +157,14 @@ class FrameDecoder {
   uint32_t vertex_count() const;
 
   // Writes the next frame (vertex_count() * 3 floats) and its index; *done = true (and nothing
-  // written) after the last frame.
-  Status next(float* out, uint32_t* frame, bool* done);
+  // written) after the last frame. stride: bytes from one vertex to the next in `out` (0: 12, tightly
+  // packed; at least 12 otherwise), so frames can go straight into an interleaved vertex buffer.
+  // After an error the decoder stays failed: every later call returns the same Status.
+  Status next(float* out, uint32_t* frame, bool* done, size_t stride = 0);
+
+  // Same, as the stream's integer grid coordinates (position = float(grid * PrimitiveInfo::step));
+  // not for a decoder opened with deltas.
+  Status next_grid(int32_t* out, uint32_t* frame, bool* done, size_t stride = 0);
 
  private:
   struct State;

@@ -1,18 +1,30 @@
-/* strata loader: the plain C API over strata.h, for bindings from other languages.
+/* strata loader: the plain C API over strata.h, for bindings from other languages (C99).
  *
- * Every function that can fail returns 0 on success and -1 on failure, with a message in the
- * caller's `error` buffer (NUL-terminated, truncated to error_size; may be NULL). Nothing is
- * printed, there is no global state; a strata_file may be shared by threads, a strata_decoder
- * belongs to one thread at a time. */
+ * Every function that can fail returns 0 (STRATA_OK) on success and a negative STRATA_ERROR_* code
+ * on failure, with a message in the caller's `error` buffer (NUL-terminated, truncated to
+ * error_size; may be NULL). The functions that return a handle (strata_open, ...) return NULL on
+ * failure; their *_status variants return the code. Nothing is printed, there is no global
+ * state; a strata_file may be shared by threads, a strata_decoder belongs to one thread at a
+ * time. */
 #ifndef STRATA_C_H
 #define STRATA_C_H
 
 #include <stddef.h>
 #include <stdint.h>
 
+#include "strata/version.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* The failure codes (strata::ErrorCode negated). */
+#define STRATA_OK 0
+#define STRATA_ERROR_CORRUPT (-1)          /* corrupt or truncated data */
+#define STRATA_ERROR_UNSUPPORTED (-2)      /* a feature, extension or stream version not implemented */
+#define STRATA_ERROR_MEMORY_LIMIT (-3)     /* the memory cap would be exceeded, or out of memory */
+#define STRATA_ERROR_INVALID_ARGUMENT (-4) /* bad index, frame, layer, range, name or null pointer */
+#define STRATA_ERROR_IO (-5)               /* an external buffer could not be read (the callback failed) */
 
 typedef struct strata_file strata_file;
 typedef struct strata_decoder strata_decoder;
@@ -33,7 +45,9 @@ typedef struct strata_primitive_info {
   uint32_t triangle_count;
   uint32_t frame_count;
   uint32_t layer_count;
-  double step;
+  double step;        /* quantization step: position = (float)(grid * step) */
+  double error_bound; /* max |decoded - original| per coordinate the encoder guaranteed */
+  const char* name;   /* the mesh's name ("" if none); valid until strata_close */
 } strata_primitive_info;
 
 /* Opens a .glb/.gltf in memory (copied). callback may be NULL for self-contained files.
@@ -44,10 +58,23 @@ strata_file* strata_open(const uint8_t* data, size_t size, strata_buffer_callbac
  * more, to open or to decode with one decoder, is refused. strata_open uses 1 GiB. */
 strata_file* strata_open_with_limit(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user,
                                     uint64_t max_memory, char* error, size_t error_size);
+/* Same, returning the status code and the file in *out (NULL on failure). */
+int strata_open_status(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user,
+                       uint64_t max_memory, strata_file** out, char* error, size_t error_size);
 void strata_close(strata_file* file);
+
+/* STRATA_VERSION of the library linked (the header's may differ). */
+int strata_version(void);
 
 size_t strata_primitive_count(const strata_file* file);
 int strata_get_primitive_info(const strata_file* file, size_t index, strata_primitive_info* info);
+/* Presentation time (seconds) of every frame: writes up to capacity values and sets *count to
+ * frame_count. */
+int strata_get_frame_times(const strata_file* file, size_t index, float* times, size_t capacity, size_t* count);
+/* Per layer 1..L: its vertex count and the bytes a client fetches for it (either array may be
+ * NULL): writes up to capacity entries and sets *count to layer_count. */
+int strata_get_layers(const strata_file* file, size_t index, uint32_t* vertex_counts, uint64_t* bytes,
+                      size_t capacity, size_t* count);
 /* Vertices of layers 1..max_layer (0 = all); 0 for a bad index or layer. */
 uint32_t strata_vertex_count(const strata_file* file, size_t index, uint32_t max_layer);
 
@@ -64,7 +91,9 @@ int strata_decode_attribute(const strata_file* file, size_t index, uint32_t max_
                             size_t error_size);
 
 /* Frame `frame` (positions, or deltas to frame 0 when deltas != 0) of layers 1..max_layer into
- * out (3 floats per vertex). Decodes from the start of the stream: use a decoder for playback. */
+ * out (3 floats per vertex). The file keeps one decoder per primitive between calls: asking for a
+ * later frame than the previous call (same max_layer) continues from there, so frames k, k+1, ...
+ * cost one frame each; an earlier frame or another max_layer restarts from the stream start. */
 int strata_decode_frame(const strata_file* file, size_t index, uint32_t frame, uint32_t max_layer, int deltas,
                         float* out, char* error, size_t error_size);
 
@@ -76,8 +105,21 @@ int strata_compute_normals(const strata_file* file, size_t index, uint32_t max_l
  * memory. The file must outlive the decoder. */
 strata_decoder* strata_decoder_create(const strata_file* file, size_t index, uint32_t max_layer, int deltas,
                                       uint32_t first, uint32_t last, char* error, size_t error_size);
-/* Returns 1 and writes a frame (and its index), 0 when all frames are out, -1 on error. */
+/* Same, returning the status code and the decoder in *out (NULL on failure). */
+int strata_decoder_create_status(const strata_file* file, size_t index, uint32_t max_layer, int deltas, uint32_t first,
+                                 uint32_t last, strata_decoder** out, char* error, size_t error_size);
+/* Returns 1 and writes a frame (and its index), 0 when all frames are out, a negative
+ * STRATA_ERROR_* code on error; after an error the decoder stays failed (every later call returns
+ * the same code and message). */
 int strata_decoder_next(strata_decoder* decoder, float* out, uint32_t* frame, char* error, size_t error_size);
+/* Same, vertex i at (char*)out + i * stride bytes (stride 0: 12, tightly packed; else >= 12), for
+ * an interleaved vertex buffer. */
+int strata_decoder_next_strided(strata_decoder* decoder, float* out, size_t stride, uint32_t* frame, char* error,
+                                size_t error_size);
+/* Same, as the stream's integer grid coordinates (position = (float)(grid * step)); not for a
+ * decoder created with deltas. */
+int strata_decoder_next_grid(strata_decoder* decoder, int32_t* out, size_t stride, uint32_t* frame, char* error,
+                             size_t error_size);
 void strata_decoder_destroy(strata_decoder* decoder);
 
 #ifdef __cplusplus
