@@ -47,17 +47,17 @@ struct EncoderIo {
       // original (within step/2 <= bound). With RDO the point one step nearer the prediction may
       // be taken when it is still within the bound and the bits it saves are worth more than the
       // squared error it adds. The decoder never knows: it reads a residual.
-      const int32_t step = io.step;
+      const int32_t residual_step = io.step;  // (not `step`: a field of the enclosing EncoderIo)
       const double offset = io.target[index] - double(prediction);
       // (|offset| < 2^31: target and prediction are within the grid limit.)
-      int32_t r = int32_t(floor_to_int(offset / step + 0.5));
+      int32_t r = int32_t(floor_to_int(offset / residual_step + 0.5));
       if (io.lambda > 0 && r != 0) {
         const int32_t nearer = r > 0 ? r - 1 : r + 1;
-        const double e0 = offset - double(r) * step, e1 = offset - double(nearer) * step;
+        const double e0 = offset - double(r) * residual_step, e1 = offset - double(nearer) * residual_step;
         const double r0 = e.residuals.cost_bits_q8(r, ctx), r1 = e.residuals.cost_bits_q8(nearer, ctx);
         if (std::fabs(e1) <= io.bound && e1 * e1 + io.lambda * r1 * (1.0 / 256) < e0 * e0 + io.lambda * r0 * (1.0 / 256)) r = nearer;
       }
-      const int64_t v = int64_t(prediction) + int64_t(step) * r;
+      const int64_t v = int64_t(prediction) + int64_t(residual_step) * r;
       require(v >= -int64_t(kGridLimit) && v <= int64_t(kGridLimit), "quantization step too small for the extent of the mesh (grid limit 2^30)");
       value = int32_t(v);
       e.residuals.encode(e.rc, r, ctx);
