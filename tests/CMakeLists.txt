@@ -8,6 +8,9 @@ file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 set(STRATA_TEST_LINK_determinism strata_codec strata_synth)
 # tests/fuzz replays the libFuzzer regression inputs through every entry point: it links everything.
 set(STRATA_TEST_LINK_fuzz strata)
+# tests/tinygltf: strata/tinygltf.h over Debian's tinygltf, which must come before libdraco on the
+# link line (libdraco exports a tinygltf of its own).
+set(STRATA_TEST_LINK_tinygltf TinyGLTF::TinyGLTF strata strata_synth)
 foreach(dir ${test_dirs})
   if(IS_DIRECTORY ${dir})
     get_filename_component(mod ${dir} NAME)
@@ -18,6 +21,9 @@ foreach(dir ${test_dirs})
       # another module is broken; folders that are not a module (cli, ...) link everything.
       if(DEFINED STRATA_TEST_LINK_${mod})
         target_link_libraries(test_${mod} PRIVATE ${STRATA_TEST_LINK_${mod}})
+        if(mod STREQUAL "tinygltf")
+          add_dependencies(test_${mod} strata_cli)  # compares with `strata decode`
+        endif()
       elseif(TARGET strata_${mod})
         target_link_libraries(test_${mod} PRIVATE strata_${mod} strata_synth strata_metrics)
       else()
