@@ -19,13 +19,20 @@ option(STRATA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(STRATA_FUZZ "clang: instrument every module for libFuzzer + ASan + UBSan (scripts/fuzz.sh)" OFF)
 option(STRATA_SUBBUILDS "Build the extra stream_tool builds of tests/determinism and tests/fuzz" ON)
 
-# Warnings everywhere; -Werror in CI.
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
-if(STRATA_WERROR)
-  add_compile_options(-Werror)
+# Warnings everywhere; -Werror in CI. Bit-exact decoding: never contract a*b+c into an FMA, on any
+# module (MSVC: /fp:precise, which contracts only under /fp:contract or /fp:fast; untested here).
+if(MSVC)
+  add_compile_options(/W4 /permissive- /utf-8 /fp:precise)
+  if(STRATA_WERROR)
+    add_compile_options(/WX)
+  endif()
+else()
+  add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+  if(STRATA_WERROR)
+    add_compile_options(-Werror)
+  endif()
+  add_compile_options(-ffp-contract=off)
 endif()
-# Bit-exact decoding: never contract a*b+c into an FMA, on any module.
-add_compile_options(-ffp-contract=off)
 if(STRATA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

@@ -39,10 +39,18 @@ foreach(dir ${test_dirs})
   endif()
 endforeach()
 
+# GLB framing (split into JSON and BIN, and back) for the tests that edit a file's JSON.
+foreach(t test_loader test_tinygltf)
+  target_sources(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/glb.cpp)
+  target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness)
+endforeach()
+
 # strata_c.h is C99: a C program compiled -std=c99 -pedantic-errors against the decoder (tests/c99).
 add_executable(test_c99 ${CMAKE_CURRENT_SOURCE_DIR}/c99/strata_c99.c)
 set_target_properties(test_c99 PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(test_c99 PRIVATE -pedantic-errors)
+if(NOT MSVC)
+  target_compile_options(test_c99 PRIVATE -pedantic-errors)
+endif()
 target_link_libraries(test_c99 PRIVATE strata::decoder)
 add_test(NAME c99.strata_c_h COMMAND test_c99)
 set_tests_properties(c99.strata_c_h PROPERTIES LABELS c99)

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "container/container.h"
+#include "glb.h"
 #include "gltf/gltf.h"
 #include "strata/strata.h"
 #include "strata/strata_c.h"
@@ -329,21 +330,12 @@ TEST_F(Loader, CApi) {
 
 // The GLB with its JSON chunk rewritten by edit (the BIN chunk kept as it is).
 std::vector<uint8_t> edit_glb_json(const std::vector<uint8_t>& glb, const std::function<void(nlohmann::json&)>& edit) {
-  uint32_t json_size = 0;
-  std::memcpy(&json_size, &glb[12], 4);
-  nlohmann::json j = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + json_size);
+  strata_fuzz::GltfParts parts;
+  EXPECT_TRUE(strata_fuzz::split_gltf(glb.data(), glb.size(), parts));
+  nlohmann::json j = nlohmann::json::parse(parts.json);
   edit(j);
-  std::string text = j.dump();
-  while (text.size() % 4) text += ' ';
-  std::vector<uint8_t> out(glb.begin(), glb.begin() + 12);
-  const uint32_t size = uint32_t(text.size());
-  out.insert(out.end(), reinterpret_cast<const uint8_t*>(&size), reinterpret_cast<const uint8_t*>(&size) + 4);
-  out.insert(out.end(), {'J', 'S', 'O', 'N'});
-  out.insert(out.end(), text.begin(), text.end());
-  out.insert(out.end(), glb.begin() + 20 + json_size, glb.end());
-  const uint32_t total = uint32_t(out.size());
-  std::memcpy(&out[8], &total, 4);
-  return out;
+  parts.json = j.dump();
+  return strata_fuzz::join_gltf(parts);
 }
 
 // Offset in the GLB of the stream header (its magic "STRM").

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "container/container.h"
+#include "glb.h"
 #include "gltf/gltf.h"
 
 namespace strata {
@@ -32,26 +33,17 @@ tinygltf::Model load(const std::string& path, bool draco_indices = false) {
   std::vector<uint8_t> glb((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::vector<size_t> patched;
   if (draco_indices) {
-    uint32_t json_size = 0;
-    std::memcpy(&json_size, &glb[12], 4);
-    nlohmann::json j = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + json_size);
+    strata_fuzz::GltfParts parts;
+    EXPECT_TRUE(strata_fuzz::split_gltf(glb.data(), glb.size(), parts));
+    nlohmann::json j = nlohmann::json::parse(parts.json);
     for (const auto& mesh : j["meshes"])
       for (const auto& primitive : mesh["primitives"])
         if (primitive.contains("indices") && !j["accessors"][primitive["indices"].get<size_t>()].contains("bufferView")) {
           patched.push_back(primitive["indices"].get<size_t>());
           j["accessors"][patched.back()]["bufferView"] = 0;
         }
-    std::string text = j.dump();
-    while (text.size() % 4) text += ' ';
-    std::vector<uint8_t> out(glb.begin(), glb.begin() + 12);
-    const uint32_t size = uint32_t(text.size());
-    out.insert(out.end(), reinterpret_cast<const uint8_t*>(&size), reinterpret_cast<const uint8_t*>(&size) + 4);
-    out.insert(out.end(), {'J', 'S', 'O', 'N'});
-    out.insert(out.end(), text.begin(), text.end());
-    out.insert(out.end(), glb.begin() + 20 + json_size, glb.end());
-    const uint32_t total = uint32_t(out.size());
-    std::memcpy(&out[8], &total, 4);
-    glb = std::move(out);
+    parts.json = j.dump();
+    glb = strata_fuzz::join_gltf(parts);
   }
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
