@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.20)
-project(strata VERSION 0.1.0 LANGUAGES C CXX)
+# The version lives in the public header (STRATA_VERSION_MAJOR/MINOR/PATCH).
+file(STRINGS lib/include/strata/version.h _strata_version REGEX "^#define STRATA_VERSION_(MAJOR|MINOR|PATCH) ")
+string(REGEX REPLACE ".*MAJOR ([0-9]+).*MINOR ([0-9]+).*PATCH ([0-9]+).*" "\\1.\\2.\\3" _strata_version "${_strata_version}")
+project(strata VERSION ${_strata_version} LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -16,13 +19,20 @@ option(STRATA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(STRATA_FUZZ "clang: instrument every module for libFuzzer + ASan + UBSan (scripts/fuzz.sh)" OFF)
 option(STRATA_SUBBUILDS "Build the extra stream_tool builds of tests/determinism and tests/fuzz" ON)
 
-# Warnings everywhere; -Werror in CI.
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
-if(STRATA_WERROR)
-  add_compile_options(-Werror)
+# Warnings everywhere; -Werror in CI. Bit-exact decoding: never contract a*b+c into an FMA, on any
+# module (MSVC: /fp:precise, which contracts only under /fp:contract or /fp:fast; untested here).
+if(MSVC)
+  add_compile_options(/W4 /permissive- /utf-8 /fp:precise)
+  if(STRATA_WERROR)
+    add_compile_options(/WX)
+  endif()
+else()
+  add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+  if(STRATA_WERROR)
+    add_compile_options(-Werror)
+  endif()
+  add_compile_options(-ffp-contract=off)
 endif()
-# Bit-exact decoding: never contract a*b+c into an FMA, on any module.
-add_compile_options(-ffp-contract=off)
 if(STRATA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -41,7 +51,9 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(meshoptimizer REQUIRED)
 
+include(GNUInstallDirs)
 add_subdirectory(lib)
+include(cmake/install.cmake)  # cmake --install: headers, the two libraries, CMake package, pkg-config
 add_subdirectory(tools)
 add_subdirectory(web)  # the WebAssembly decoder (when emcc is installed) and its C ABI as a native library
 if(STRATA_TESTS)

@@ -8,6 +8,9 @@ file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 set(STRATA_TEST_LINK_determinism strata_codec strata_synth)
 # tests/fuzz replays the libFuzzer regression inputs through every entry point: it links everything.
 set(STRATA_TEST_LINK_fuzz strata)
+# tests/tinygltf: strata/tinygltf.h over Debian's tinygltf, which must come before libdraco on the
+# link line (libdraco exports a tinygltf of its own).
+set(STRATA_TEST_LINK_tinygltf TinyGLTF::TinyGLTF strata strata_synth)
 foreach(dir ${test_dirs})
   if(IS_DIRECTORY ${dir})
     get_filename_component(mod ${dir} NAME)
@@ -18,6 +21,9 @@ foreach(dir ${test_dirs})
       # another module is broken; folders that are not a module (cli, ...) link everything.
       if(DEFINED STRATA_TEST_LINK_${mod})
         target_link_libraries(test_${mod} PRIVATE ${STRATA_TEST_LINK_${mod}})
+        if(mod STREQUAL "tinygltf")
+          add_dependencies(test_${mod} strata_cli)  # compares with `strata decode`
+        endif()
       elseif(TARGET strata_${mod})
         target_link_libraries(test_${mod} PRIVATE strata_${mod} strata_synth strata_metrics)
       else()
@@ -32,6 +38,22 @@ foreach(dir ${test_dirs})
     endif()
   endif()
 endforeach()
+
+# GLB framing (split into JSON and BIN, and back) for the tests that edit a file's JSON.
+foreach(t test_loader test_tinygltf)
+  target_sources(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/glb.cpp)
+  target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness)
+endforeach()
+
+# strata_c.h is C99: a C program compiled -std=c99 -pedantic-errors against the decoder (tests/c99).
+add_executable(test_c99 ${CMAKE_CURRENT_SOURCE_DIR}/c99/strata_c99.c)
+set_target_properties(test_c99 PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+if(NOT MSVC)
+  target_compile_options(test_c99 PRIVATE -pedantic-errors)
+endif()
+target_link_libraries(test_c99 PRIVATE strata::decoder)
+add_test(NAME c99.strata_c_h COMMAND test_c99)
+set_tests_properties(c99.strata_c_h PROPERTIES LABELS c99)
 
 # The fuzz entry points (tests/fuzz/harness), replayed by tests/fuzz.
 target_sources(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/entry_points.cpp

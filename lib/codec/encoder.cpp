@@ -47,17 +47,17 @@ struct EncoderIo {
       // original (within step/2 <= bound). With RDO the point one step nearer the prediction may
       // be taken when it is still within the bound and the bits it saves are worth more than the
       // squared error it adds. The decoder never knows: it reads a residual.
-      const int32_t step = io.step;
+      const int32_t residual_step = io.step;  // (not `step`: a field of the enclosing EncoderIo)
       const double offset = io.target[index] - double(prediction);
       // (|offset| < 2^31: target and prediction are within the grid limit.)
-      int32_t r = int32_t(floor_to_int(offset / step + 0.5));
+      int32_t r = int32_t(floor_to_int(offset / residual_step + 0.5));
       if (io.lambda > 0 && r != 0) {
         const int32_t nearer = r > 0 ? r - 1 : r + 1;
-        const double e0 = offset - double(r) * step, e1 = offset - double(nearer) * step;
+        const double e0 = offset - double(r) * residual_step, e1 = offset - double(nearer) * residual_step;
         const double r0 = e.residuals.cost_bits_q8(r, ctx), r1 = e.residuals.cost_bits_q8(nearer, ctx);
         if (std::fabs(e1) <= io.bound && e1 * e1 + io.lambda * r1 * (1.0 / 256) < e0 * e0 + io.lambda * r0 * (1.0 / 256)) r = nearer;
       }
-      const int64_t v = int64_t(prediction) + int64_t(step) * r;
+      const int64_t v = int64_t(prediction) + int64_t(residual_step) * r;
       require(v >= -int64_t(kGridLimit) && v <= int64_t(kGridLimit), "quantization step too small for the extent of the mesh (grid limit 2^30)");
       value = int32_t(v);
       e.residuals.encode(e.rc, r, ctx);
@@ -187,25 +187,6 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
 }
 
 }  // namespace
-
-void check_layers_match(const StreamHeader& h, const Layers& layers) {
-  require(layers.layer_count == int(h.layer_count),
-          "the decomposition has " + std::to_string(layers.layer_count) + " layers, the stream " +
-              std::to_string(h.layer_count));
-  require(layers.layer_of_vertex.size() == h.vertex_count && layers.neighbour_offsets.size() == h.vertex_count + size_t(1),
-          "the connectivity has " + std::to_string(layers.layer_of_vertex.size()) + " vertices, the stream " +
-              std::to_string(h.vertex_count));
-  require(layers.vertices.size() == h.layer_count, "decomposition without per-layer vertex lists");
-  for (uint32_t l = 0; l < h.layer_count; ++l)
-    require(layers.vertices[l].size() == h.layer_vertex_counts[l],
-            "layer " + std::to_string(l + 1) + " has " + std::to_string(layers.vertices[l].size()) +
-                " vertices in the decomposition but " + std::to_string(h.layer_vertex_counts[l]) + " in the stream");
-  // A copy's source must be decoded whenever the copy is (layered decoding).
-  for (const VertexCopy& c : h.copies)
-    require(c.vertex < h.vertex_count && c.source < h.vertex_count &&
-                layers.layer_of_vertex[c.source] <= layers.layer_of_vertex[c.vertex],
-            "stream copy table: vertex " + std::to_string(c.vertex) + " copies a vertex of a finer layer");
-}
 
 Stream encode_sequence(const MeshSequence& sequence, const Layers& layers, const EncodeOptions& o) {
   validate(sequence, sequence.name);
