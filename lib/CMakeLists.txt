@@ -44,7 +44,8 @@ strata_link(strata_gltf PUBLIC strata_mesh strata_codec nlohmann_json::nlohmann_
 
 # The glTF container STRATA_morph_compression (Draco + the layered stream) and the public loader.
 strata_module(strata_container container)
-strata_link(strata_container PUBLIC strata_gltf strata_codec strata_layers strata_metrics PRIVATE draco::draco Eigen3::Eigen)
+strata_link(strata_container PUBLIC strata_gltf strata_codec strata_layers strata_metrics PRIVATE draco::draco Eigen3::Eigen
+  meshoptimizer::meshoptimizer)
 strata_module(strata_loader loader)
 strata_link(strata_loader PUBLIC strata_container)
 

@@ -24,6 +24,16 @@ namespace strata::container {
 constexpr const char* kExtensionName = "STRATA_morph_compression";
 constexpr const char* kDracoName = "KHR_draco_mesh_compression";
 
+// What encode_document does with the NORMAL morph targets of a compressed primitive (spec:
+// "Normals and tangents"). kKeep stores the authored targets (int8 normalized deltas, else
+// float), kRegenerate lets decoders compute them from the decoded positions, kAuto regenerates
+// only where that is measured to match the authored normals (kRegenerateToleranceDegrees).
+enum class NormalsMode { kAuto, kKeep, kRegenerate };
+
+// kAuto regenerates a primitive's normals when the 99th percentile of the angle between the
+// regenerated and the authored normals (every vertex of frames 1..F-1) is at most this.
+constexpr double kRegenerateToleranceDegrees = 1.0;
+
 struct ContainerOptions {
   EncodeOptions codec;        // step/bits, frame order, predictor, threads, RDO
   DecomposeOptions layers;    // layer count (0 = automatic)
@@ -39,6 +49,7 @@ struct ContainerOptions {
   // target at weight 1 per keyframe) as a standard sparse accessor: 1 index + 1 value per keyframe
   // instead of one float per target and keyframe. Lossless.
   bool compact_weights = true;
+  NormalsMode normals = NormalsMode::kAuto;
   // Called with a short progress message (which primitive, which search step); may be empty.
   std::function<void(const std::string&)> progress;
   // Cap on the memory the encode takes (bytes): the input document and its copy, and the frames
@@ -52,6 +63,25 @@ struct ContainerOptions {
 // primitive being coded: its copy with Draco's connectivity, its decoded frames, what a viewer
 // shows of them, and the encoder's own tables), for the memory check of encode_document.
 constexpr uint64_t kEncodeFrameCopies = 5;
+
+// What encode_document did with one compressed primitive's normals and tangents. Angles are in
+// degrees, between the normals a viewer shows (base + target, normalised) and the authored ones,
+// over every vertex of frames 1..F-1 (frame 0 is the primitive's own NORMAL either way).
+struct NormalsReport {
+  // "kept" (authored NORMAL targets stored), "regenerated" (decoders compute them), "static"
+  // (kept, but the input has no NORMAL targets: the normals do not move) or "none" (no NORMAL).
+  std::string action = "none";
+  bool authored_targets = false;  // the input has NORMAL targets
+  double regenerated_p99 = 0, regenerated_max = 0;  // regenerated normals against the authored
+  double shown_p99 = 0, shown_max = 0;              // the output's normals against the authored
+  int tangent_targets = 0;                          // TANGENT targets kept (always, when present)
+  uint64_t float_bytes = 0;        // the kept NORMAL + TANGENT targets as float VEC3
+  uint64_t stored_bytes = 0;       // as written (int8 normalized where every value is in [-1, 1])
+  uint64_t meshopt_bytes = 0;      // measured: the written int8 targets through meshopt's vertex codec
+  // measured: int8 residuals of the authored NORMAL targets against the regenerated ones (what
+  // predicting from the regenerated normal would code) through the same codec
+  uint64_t meshopt_residual_bytes = 0;
+};
 
 // What encode_document did to one compressed (animated) primitive.
 struct PrimitiveReport {
@@ -70,6 +100,7 @@ struct PrimitiveReport {
   uint64_t header_bytes = 0;
   std::vector<uint64_t> layer_bytes;
   int search_steps = 0;      // encoder runs of the target_kg search (0 without it)
+  NormalsReport normals;
 };
 
 // A primitive without morph targets that encode_document gave KHR_draco_mesh_compression. Its
@@ -106,7 +137,9 @@ EncodeOptions search_target_kg(const MeshSequence& sequence, const Layers& layer
 
 struct DecodeOptions {
   uint32_t max_layer = 0;  // 0: all layers; else layers 1..max_layer (coarser mesh, own connectivity)
-  bool normals = true;     // regenerate NORMAL targets (when the primitive has a NORMAL attribute)
+  // Regenerate NORMAL targets where the extension asks for it (a NORMAL attribute and no
+  // "normals": "stored"); stored NORMAL and TANGENT targets pass through either way.
+  bool normals = true;
   // Cap on the memory the decode takes (bytes): the input document's buffers, every primitive's
   // decoded frames, the targets written into the output and the stream decoder's working memory.
   // Checked from the declared counts before anything is allocated; a file that needs more is
@@ -151,6 +184,12 @@ std::vector<CompressedInfo> list_compressed(const gltf::Document& document);
 // invisible; `groups[v]` is the representative of v's position class (see position_groups).
 void vertex_normals(const float* positions, uint32_t vertex_count, const uint32_t* indices, size_t index_count,
                     const std::vector<uint32_t>& groups, float* normals);
+
+// The NORMAL targets a decoder regenerates (spec: "Normals and tangents"): for each frame
+// k = 1..F-1 of `frames` (F * V * 3 floats, frame-major) the change n_k - n_0 of the area-weighted
+// vertex normal from frame 0, seams grouped by frame-0 position. (F - 1) * V * 3 floats.
+std::vector<float> regenerated_normal_targets(const float* frames, uint32_t vertex_count, size_t frame_count,
+                                              const std::vector<uint32_t>& indices);
 
 // For each vertex the smallest vertex index with exactly the same position (a total order, so
 // the result is deterministic).

@@ -1,6 +1,7 @@
 // decode_document: a compressed document (Draco already decoded by the gltf reader) back into
 // standard glTF: POSITION = frame 0 of the stream, one float POSITION delta target per further
-// frame, NORMAL targets regenerated from the decoded positions.
+// frame, NORMAL targets regenerated from the decoded positions unless the file stores them
+// ("normals": "stored": its NORMAL and TANGENT targets are ordinary accessors and stay).
 //
 // With max_layer < L the primitive becomes the coarser mesh of layers 1..max_layer: its LOD
 // connectivity over the vertices of those layers, renumbered in their original order, with
@@ -20,17 +21,20 @@ using detail::json;
 
 namespace {
 
-// Cuts a per-vertex accessor down to the kept vertices (in place, new bufferView).
+// Cuts a per-vertex accessor down to the kept vertices (in place, new bufferView). Elements
+// are padded to 4 bytes (glTF's alignment of vertex attributes, e.g. int8 VEC3 normal targets).
 void subset_accessor(gltf::Document& doc, int index, const std::vector<uint32_t>& kept) {
   gltf::AccessorInfo info = gltf::accessor_info(doc, index);
   std::vector<uint8_t> bytes = detail::accessor_bytes(doc, index);
-  size_t element = detail::component_size(info.component_type) * size_t(info.components);
-  std::vector<uint8_t> out(kept.size() * element);
+  const size_t element = detail::component_size(info.component_type) * size_t(info.components);
+  const size_t stride = (element + 3) / 4 * 4;
+  std::vector<uint8_t> out(kept.size() * stride, 0);
   for (size_t i = 0; i < kept.size(); ++i)
     std::copy(bytes.begin() + std::ptrdiff_t(size_t(kept[i]) * element),
-              bytes.begin() + std::ptrdiff_t(size_t(kept[i] + 1) * element), out.begin() + std::ptrdiff_t(i * element));
+              bytes.begin() + std::ptrdiff_t(size_t(kept[i] + 1) * element), out.begin() + std::ptrdiff_t(i * stride));
   detail::set_raw_data(doc, index, out, kept.size(), 34962);
   json& a = doc.json["accessors"][size_t(index)];
+  if (stride != element) doc.json["bufferViews"][a["bufferView"].get<size_t>()]["byteStride"] = stride;
   if (info.component_type == 5126 && (a.contains("min") || a.contains("max")))
     detail::float_min_max(reinterpret_cast<const float*>(out.data()), kept.size(), info.components, &a["min"], &a["max"]);
   else if (a.contains("min") || a.contains("max")) {
@@ -69,14 +73,23 @@ uint32_t layers_to_decode(const StreamHeader& h, const DecodeOptions& options) {
   return options.max_layer == 0 ? h.layer_count : std::min(options.max_layer, h.layer_count);
 }
 
+// Whether the decode writes regenerated NORMAL targets for the primitive (spec: "Normals and
+// tangents"): it has a NORMAL attribute and its extension does not say "normals": "stored".
+bool regenerates_normals(const json& prim, const DecodeOptions& options) {
+  const json* attributes = gltf::detail::member(prim, "attributes");
+  if (!options.normals || !attributes || !gltf::detail::member(*attributes, "NORMAL")) return false;
+  const json* extensions = gltf::detail::member(prim, "extensions");
+  const json* ext = extensions ? gltf::detail::member(*extensions, kExtensionName) : nullptr;
+  return !(ext && detail::stores_normals(*ext));
+}
+
 PrimitiveMemory primitive_memory(const StreamHeader& h, const json& prim, const DecodeOptions& options) {
   const uint32_t max_layer = layers_to_decode(h, options);
   uint64_t kept_vertices = 0;
   for (uint32_t l = 0; l < max_layer; ++l) kept_vertices += h.layer_vertex_counts[l];
   const uint64_t frame_bytes = uint64_t(h.frame_count) * h.vertex_count * 3 * sizeof(float);
   const uint64_t kept_bytes = uint64_t(h.frame_count) * kept_vertices * 3 * sizeof(float);
-  const json* attributes = gltf::detail::member(prim, "attributes");
-  const bool normals = options.normals && attributes && gltf::detail::member(*attributes, "NORMAL");
+  const bool normals = regenerates_normals(prim, options);
   PrimitiveMemory memory;
   memory.kept = kept_bytes * (normals ? 2 : 1);
   memory.working = frame_bytes + (max_layer < h.layer_count ? kept_bytes : 0) + memory.kept;
@@ -106,6 +119,10 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
   require(!prim.contains("mode") || (prim["mode"].is_number_integer() && prim["mode"].get<int64_t>() == 4),
           where + ": must be a triangle list (mode 4)");
   require(prim.contains("indices"), where + ": has no indices (Draco decoding should have given them)");
+  if (!ext.stored_normals)
+    for (const json& t : prim["targets"])
+      require(!t.is_object() || !t.contains("NORMAL"),
+              where + ": a morph target has NORMAL, but the extension does not say \"normals\": \"stored\"");
   const int index_accessor = int(gltf::detail::get_index(prim, "indices", accessors, where));
   std::vector<uint32_t> indices = gltf::read_indices(doc, index_accessor);
   require(indices.size() % 3 == 0, where + ": index count is not a multiple of 3");
@@ -176,7 +193,7 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
         subset_accessor(doc, int(gltf::detail::index_value(*it, accessors, where + ".attributes." + it.key())), kept);
     for (json& t : prim["targets"])
       for (auto it = t.begin(); it != t.end(); ++it)
-        if (it.key() != "POSITION" && it.key() != "NORMAL" && it.key() != "TANGENT")
+        if (it.key() != "POSITION")
           subset_accessor(doc, int(gltf::detail::index_value(*it, accessors, where + ".targets." + it.key())), kept);
   }
   const size_t per_frame = size_t(KV) * 3;
@@ -191,21 +208,15 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
     require(gltf::accessor_info(doc, ti).count == V, tw + ".POSITION: count differs from the vertex count");
     for (size_t i = 0; i < per_frame; ++i) delta[i] = detail::target_delta(frames[i], frames[k * per_frame + i]);
     detail::set_float_data(doc, ti, delta.data(), KV, 3, true, 34962);
-    t.erase("NORMAL");
-    t.erase("TANGENT");
   }
 
-  // NORMAL targets: the change of the regenerated normal from frame 0, added to the primitive's
-  // own NORMAL (so frame 0 shows exactly the authored normals).
-  if (options.normals && prim["attributes"].contains("NORMAL")) {
-    std::vector<uint32_t> groups = position_groups(frames.data(), KV);
-    std::vector<float> n0(per_frame), nk(per_frame);
-    vertex_normals(frames.data(), KV, tri.data(), tri.size(), groups, n0.data());
-    for (size_t k = 1; k < F; ++k) {
-      vertex_normals(frames.data() + k * per_frame, KV, tri.data(), tri.size(), groups, nk.data());
-      for (size_t i = 0; i < per_frame; ++i) nk[i] -= n0[i];
-      prim["targets"][k - 1]["NORMAL"] = gltf::add_float_accessor(doc, nk.data(), KV, "VEC3", false, 34962);
-    }
+  // Regenerated NORMAL targets: the change of the regenerated normal from frame 0, added to the
+  // primitive's own NORMAL (so frame 0 shows exactly the authored normals).
+  if (regenerates_normals(prim, options)) {
+    const std::vector<float> targets = regenerated_normal_targets(frames.data(), KV, F, tri);
+    for (size_t k = 1; k < F; ++k)
+      prim["targets"][k - 1]["NORMAL"] =
+          gltf::add_float_accessor(doc, targets.data() + (k - 1) * per_frame, KV, "VEC3", false, 34962);
   }
   prim["extensions"].erase(kExtensionName);
   if (prim["extensions"].empty()) prim.erase("extensions");

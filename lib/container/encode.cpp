@@ -202,8 +202,10 @@ std::string frame_order_name(uint32_t group_size) {
   return group_size == 1 ? "lopc" : group_size == 2 ? "lbpc" : "hier";
 }
 
+// `quantized` is set when the primitive's NORMAL or TANGENT targets use KHR_mesh_quantization.
 void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs,
-                      const gltf::SequencePrimitive& sp, const ContainerOptions& options, PrimitiveReport& report) {
+                      const gltf::SequencePrimitive& sp, const ContainerOptions& options, PrimitiveReport& report,
+                      bool* quantized) {
   json& prim = doc.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
   const json& in_prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
   std::string where = input.name + ": meshes[" + std::to_string(sp.mesh) + "].primitives[" + std::to_string(sp.primitive) + "]";
@@ -266,8 +268,8 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   pa["componentType"] = 5126;
   detail::float_min_max(e.decoded.data(), V, 3, &pa["min"], &pa["max"]);
 
-  // Targets: POSITION deltas without data (min/max exact), NORMAL and TANGENT dropped, any other
-  // target attribute kept as it is.
+  // Targets: POSITION deltas without data (min/max exact), NORMAL and TANGENT as
+  // code_normal_targets decides, any other target attribute kept as it is.
   json targets = json::array();
   std::vector<float> delta(per_frame);
   for (size_t k = 1; k < F; ++k) {
@@ -285,6 +287,10 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
     detail::float_min_max(delta.data(), V, 3, &ta["min"], &ta["max"]);
     targets.push_back(t);
   }
+  report.normals = detail::code_normal_targets(input, in_prim, doc, refs, targets, e.decoded, indices, V,
+                                               options.normals, quantized, where);
+  if (report.normals.action == "kept" || report.normals.action == "static")
+    prim["extensions"][kExtensionName]["normals"] = "stored";
   prim["targets"] = targets;
 
   report.mesh = sp.mesh;
@@ -429,11 +435,13 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
   // How many places use each accessor, so that a shared one is copied before it is changed.
   const std::vector<size_t> reference_counts = gltf::accessor_reference_counts(doc.json);
   std::vector<int> refs(reference_counts.begin(), reference_counts.end());
+  bool quantized = false;  // some NORMAL or TANGENT target written as int8 (KHR_mesh_quantization)
 
   for (const gltf::SequencePrimitive& sp : sequences) {
     const json& prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
     std::string where = input.name + ": meshes[" + std::to_string(sp.mesh) + "].primitives[" + std::to_string(sp.primitive) + "]";
-    // Every target must be a POSITION (plus optional NORMAL/TANGENT) delta of the base's shape.
+    // Every target must be a POSITION (plus optional NORMAL/TANGENT, checked where they are
+    // read) delta of the base's shape.
     for (size_t t = 0; t < prim["targets"].size(); ++t) {
       const json& target = prim["targets"][t];
       const std::string tw = where + ".targets[" + std::to_string(t) + "]";
@@ -444,7 +452,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
               where + ".targets[" + std::to_string(t) + "].POSITION: not a VEC3 delta of the base's vertices");
     }
     PrimitiveReport report;
-    encode_primitive(input, doc, refs, sp, options, report);
+    encode_primitive(input, doc, refs, sp, options, report, &quantized);
     result.primitives.push_back(report);
   }
 
@@ -518,8 +526,9 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
     }
   }
 
-  gltf::prune_unused_accessors(doc, input.json);  // e.g. the dropped NORMAL/TANGENT targets
+  gltf::prune_unused_accessors(doc, input.json);  // e.g. the replaced NORMAL/TANGENT targets
   if (!result.primitives.empty()) detail::declare_required(doc.json, kExtensionName);
+  if (quantized) detail::declare_required(doc.json, "KHR_mesh_quantization");
   if (!result.primitives.empty() || !result.static_primitives.empty()) detail::declare_required(doc.json, kDracoName);
   return result;
 }

@@ -25,6 +25,11 @@ void check_informative(const json& ext, const char* key, uint64_t expected, cons
 
 }  // namespace
 
+bool stores_normals(const json& ext) {
+  const json* n = gltf::detail::member(ext, "normals");
+  return n && *n == "stored";
+}
+
 ParsedExtension parse_extension(const gltf::Document& doc, const json& ext, const std::string& where) {
   require(ext.is_object(), where + ": must be an object");
   require(ext.contains("header"), where + ".header: missing");
@@ -55,6 +60,11 @@ ParsedExtension parse_extension(const gltf::Document& doc, const json& ext, cons
   check_informative(ext, "frameCount", p.header.frame_count, where);
   check_informative(ext, "vertexCount", p.header.vertex_count, where);
   check_informative(ext, "layerCount", p.header.layer_count, where);
+  if (ext.contains("normals")) {
+    const json& n = ext["normals"];
+    require(n == "stored" || n == "regenerated", where + ".normals: must be \"stored\" or \"regenerated\"");
+    p.stored_normals = stores_normals(ext);
+  }
   if (ext.contains("dracoVertexMap")) {
     // The glTF reader has already applied the map (gltf/draco.cpp); here it is only checked.
     const json& m = ext["dracoVertexMap"];

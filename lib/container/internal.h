@@ -9,6 +9,7 @@
 
 #include "codec/codec.h"
 #include "codec/stream.h"
+#include "container/container.h"
 #include "gltf/document.h"
 
 namespace strata::container::detail {
@@ -104,8 +105,35 @@ struct ParsedExtension {
   std::vector<ChunkView> chunks;  // layer_count chunks, coarse to fine
   std::vector<uint64_t> chunk_sizes;
   bool vertex_map = false;  // edgebreaker Draco with dracoVertexMap (else sequential)
+  bool stored_normals = false;  // "normals": "stored" (else decoders regenerate NORMAL targets)
 };
 ParsedExtension parse_extension(const gltf::Document& doc, const json& extension, const std::string& where);
+
+// The angle between two directions, in degrees (0..180).
+double angle_degrees(const float* a, const float* b);
+
+struct AngleStats {
+  double p99 = 0, max = 0;  // degrees
+};
+// Angles between base + authored and base + shown, per vertex of every frame: `authored` and
+// `shown` hold target deltas (frames * V * 3 floats), `base` the primitive's NORMAL (V * 3).
+// Vertices whose authored normal is zero are left out.
+AngleStats normal_angles(const std::vector<float>& base, const std::vector<float>& authored,
+                         const std::vector<float>& shown);
+
+// Gives a compressed primitive's output `targets` (POSITION set, NORMAL and TANGENT not) the
+// NORMAL and TANGENT targets `mode` asks for (spec: "Normals and tangents"): TANGENT targets and
+// kept NORMAL targets are written as int8 normalized deltas (KHR_mesh_quantization) where every
+// value is within [-1, 1], else as float. `decoded`: the stream's frames, `indices` the triangles
+// as decoders see them. `refs` gets one entry per accessor added. Sets *quantized when an int8
+// accessor was written.
+NormalsReport code_normal_targets(const gltf::Document& input, const json& in_prim, gltf::Document& doc,
+                                  std::vector<int>& refs, json& targets, const std::vector<float>& decoded,
+                                  const std::vector<uint32_t>& indices, uint32_t vertex_count, NormalsMode mode,
+                                  bool* quantized, const std::string& where);
+
+// True when the extension object says "normals": "stored" (not checked: parse_extension does).
+bool stores_normals(const json& extension);
 
 // Adds name to extensionsUsed and extensionsRequired once.
 void declare_required(json& root, const char* name);

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "container/container.h"
+#include "container/internal.h"
 
 namespace strata::container {
 
@@ -64,5 +65,53 @@ void vertex_normals(const float* positions, uint32_t vertex_count, const uint32_
     }
   }
 }
+
+std::vector<float> regenerated_normal_targets(const float* frames, uint32_t vertex_count, size_t frame_count,
+                                              const std::vector<uint32_t>& indices) {
+  const size_t per_frame = size_t(vertex_count) * 3;
+  if (frame_count < 2) return {};
+  std::vector<float> targets((frame_count - 1) * per_frame);
+  std::vector<uint32_t> groups = position_groups(frames, vertex_count);
+  std::vector<float> n0(per_frame);
+  vertex_normals(frames, vertex_count, indices.data(), indices.size(), groups, n0.data());
+  for (size_t k = 1; k < frame_count; ++k) {
+    float* nk = targets.data() + (k - 1) * per_frame;
+    vertex_normals(frames + k * per_frame, vertex_count, indices.data(), indices.size(), groups, nk);
+    for (size_t i = 0; i < per_frame; ++i) nk[i] -= n0[i];
+  }
+  return targets;
+}
+
+namespace detail {
+
+double angle_degrees(const float* a, const float* b) {
+  const double c[3] = {double(a[1]) * b[2] - double(a[2]) * b[1], double(a[2]) * b[0] - double(a[0]) * b[2],
+                       double(a[0]) * b[1] - double(a[1]) * b[0]};
+  const double cross = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+  const double dot = double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2];
+  return std::atan2(cross, dot) * (180.0 / 3.14159265358979323846);
+}
+
+AngleStats normal_angles(const std::vector<float>& base, const std::vector<float>& authored,
+                         const std::vector<float>& shown) {
+  std::vector<double> angles;
+  angles.reserve(authored.size() / 3);
+  for (size_t i = 0; i < authored.size(); i += 3) {
+    const size_t b = i % base.size();
+    const float a[3] = {base[b] + authored[i], base[b + 1] + authored[i + 1], base[b + 2] + authored[i + 2]};
+    const float s[3] = {base[b] + shown[i], base[b + 1] + shown[i + 1], base[b + 2] + shown[i + 2]};
+    if (a[0] == 0 && a[1] == 0 && a[2] == 0) continue;  // no authored direction to compare with
+    angles.push_back(angle_degrees(a, s));
+  }
+  AngleStats stats;
+  if (angles.empty()) return stats;
+  stats.max = *std::max_element(angles.begin(), angles.end());
+  auto p99 = angles.begin() + std::ptrdiff_t(std::min(angles.size() - 1, size_t(0.99 * double(angles.size()))));
+  std::nth_element(angles.begin(), p99, angles.end());
+  stats.p99 = *p99;
+  return stats;
+}
+
+}  // namespace detail
 
 }  // namespace strata::container

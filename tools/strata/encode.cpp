@@ -7,6 +7,7 @@
 #include <chrono>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -28,10 +29,51 @@ struct EncodeArgs {
   bool keep_static = false;
   bool sequential = false;
   bool dense_weights = false;
+  std::string normals = "auto";  // --normals keep|regenerate|auto
   bool verbose = false;
   bool json = false;
   uint64_t max_memory_mib = 0;  // --max-memory
 };
+
+nlohmann::json normals_json(const container::NormalsReport& n) {
+  return {{"action", n.action}, {"authored_targets", n.authored_targets}, {"regenerated_p99_degrees", n.regenerated_p99},
+          {"regenerated_max_degrees", n.regenerated_max}, {"p99_degrees", n.shown_p99}, {"max_degrees", n.shown_max},
+          {"tangent_targets", n.tangent_targets}, {"float_bytes", n.float_bytes}, {"stored_bytes", n.stored_bytes},
+          {"meshopt_bytes", n.meshopt_bytes}, {"meshopt_residual_bytes", n.meshopt_residual_bytes}};
+}
+
+// "normals kept (99% within 0.21 deg, max 0.39; regenerated would be 14.2 / 179), 2 TANGENT targets kept, 12 KB"
+std::string normals_line(const container::NormalsReport& n) {
+  std::string out = "normals " + n.action;
+  if (n.action == "none") out += " (no NORMAL attribute)";
+  if (n.action == "static") out += " (the input has no NORMAL targets)";
+  if (n.action == "kept" || n.action == "regenerated")
+    out += " (against the authored: 99% within " + fixed(n.shown_p99, 2) + " deg, max " + fixed(n.shown_max, 2) + ")";
+  if (n.action == "regenerated" && !n.authored_targets) out += ", the input has no NORMAL targets";
+  if (n.action == "kept" && n.regenerated_p99 > 0)
+    out += "; regenerated would be " + fixed(n.regenerated_p99, 2) + " / " + fixed(n.regenerated_max, 2) + " deg";
+  if (n.tangent_targets) out += ", " + std::to_string(n.tangent_targets) + " TANGENT targets kept";
+  if (n.stored_bytes) out += ", " + std::to_string(n.stored_bytes) + " B of targets";
+  return out;
+}
+
+// "normals kept on 1, regenerated on 2 (99% within 0.8 deg)": what happened to the normals.
+std::string normals_summary(const std::vector<container::PrimitiveReport>& primitives) {
+  std::map<std::string, int> count;
+  double p99 = 0;
+  for (const auto& p : primitives) {
+    ++count[p.normals.action];
+    p99 = std::max(p99, p.normals.shown_p99);
+  }
+  std::string out;
+  for (const char* action : {"kept", "regenerated", "static", "none"}) {
+    if (!count[action]) continue;
+    out += std::string(out.empty() ? "normals " : ", ") + action;
+    if (count[action] != int(primitives.size())) out += " on " + std::to_string(count[action]);
+  }
+  if (count["kept"] || count["regenerated"]) out += " (99% within " + fixed(p99, 2) + " deg of the authored)";
+  return out;
+}
 
 void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   auto t0 = std::chrono::steady_clock::now();
@@ -46,6 +88,9 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   o.compress_static = !a.keep_static;
   o.edgebreaker = !a.sequential;
   o.compact_weights = !a.dense_weights;
+  o.normals = a.normals == "keep" ? container::NormalsMode::kKeep
+              : a.normals == "regenerate" ? container::NormalsMode::kRegenerate
+                                          : container::NormalsMode::kAuto;
   if (a.verbose || isatty(2)) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
   container::EncodeResult r = container::encode_document(doc, o);
   const std::vector<WrittenFile> written = gltf::write_document(r.document, a.output, container::write_options());
@@ -96,7 +141,8 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                                  {"draco_bytes", p.draco_bytes}, {"draco_sequential_bytes", p.draco_sequential_bytes},
                                  {"draco_coding", p.edgebreaker ? "edgebreaker+vertex map" : "sequential"},
                                  {"header_bytes", p.header_bytes},
-                                 {"layer_bytes", p.layer_bytes}, {"search_steps", p.search_steps}});
+                                 {"layer_bytes", p.layer_bytes}, {"search_steps", p.search_steps},
+                                 {"normals", normals_json(p.normals)}});
     j["static"] = nlohmann::json::array();
     for (const auto& p : r.static_primitives)
       j["static"].push_back({{"mesh", p.mesh}, {"primitive", p.primitive}, {"position_bits", p.position_bits},
@@ -112,7 +158,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                 << " frames, " << p.layers << " layers, step " << p.step << ", Draco " << p.draco_bytes << " B (" << (p.edgebreaker ? "edgebreaker" : "sequential") << "), stream "
                 << stream << " B, KG " << fixed(p.kg, 4) << ", max error " << p.max_abs << " (bound " << p.error_bound
                 << ")" << (p.search_steps ? ", " + std::to_string(p.search_steps) + " search runs" : std::string())
-                << "\n";
+                << "\n    " << normals_line(p.normals) << "\n";
     }
     for (const auto& p : r.static_primitives)
       std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": static, Draco POSITION " << p.position_bits
@@ -122,6 +168,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
             << " bytes (ratio " << fixed(ratio, 2) << ")";
   if (!r.primitives.empty())
     std::cout << ", " << fixed(bpvf, 3) << " bpvf, KG " << fixed(kg, 4) << ", max error " << max_abs;
+  if (!r.primitives.empty()) std::cout << ", " << normals_summary(r.primitives);
   if (!r.static_primitives.empty())
     std::cout << ", " << r.static_primitives.size() << " static primitive" << (r.static_primitives.size() == 1 ? "" : "s")
               << " as lossy Draco (max error " << static_max_abs << ", bound " << static_bound << ")";
@@ -140,6 +187,12 @@ void add_encode_command(CLI::App& app) {
                 "code connectivity with Draco's sequential encoding only (default: edgebreaker + vertex map where exact and smaller)");
   cmd->add_flag("--keep-static", args->keep_static, "leave primitives without morph targets uncompressed (default: KHR_draco, lossy: POSITION quantized within the animated primitives' error bound or the --bits/--step rule)");
   cmd->add_flag("--dense-weights", args->dense_weights, "keep a one-hot weights animation dense (default: sparse accessor)");
+  cmd->add_option("--normals", args->normals,
+                  "NORMAL morph targets: keep the authored ones (int8), regenerate them from the decoded positions, "
+                  "or auto: regenerate where the 99th percentile of the angle to the authored normals is within " +
+                      fixed(container::kRegenerateToleranceDegrees, 1) + " degree (TANGENT targets are always kept)")
+      ->check(CLI::IsMember({"keep", "regenerate", "auto"}))
+      ->default_val("auto");
   cmd->add_flag("-v,--verbose", args->verbose, "progress and per-primitive details");
   cmd->add_flag("--json", args->json, "print the summary as one JSON object");
   add_max_memory_option(*cmd, args->max_memory_mib, "the frames and the encoder's copies of them");
