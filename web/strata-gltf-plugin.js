@@ -15,7 +15,11 @@
 // bounds. This plugin wraps loadMesh: once the default mesh is built it decodes the layered stream
 // (header + layer bufferViews) over the Draco triangle list with the WebAssembly decoder - in a Web
 // Worker when the primitive is large - and writes frame 0 into POSITION and frame k - frame 0 into
-// morph target k-1. Everything else (materials, skins, the weights animation) is GLTFLoader's.
+// morph target k-1. Normals as the native decoder gives them (spec: "Normals and tangents"): a
+// primitive whose extension says "normals": "stored" has ordinary NORMAL (and TANGENT) targets,
+// which GLTFLoader loads itself; otherwise, when it has a NORMAL attribute, the plugin regenerates
+// its NORMAL targets from the decoded frames, bit for bit as `strata decode` does.
+// Everything else (materials, skins, the weights animation) is GLTFLoader's.
 // A primitive whose Draco mesh is coded with edgebreaker carries a vertex map (`dracoVertexMap`,
 // the glTF vertex of every Draco point): the plugin has GLTFLoader's KHR_draco extension decode
 // that attribute too and maps the points back to the glTF vertices before the geometry is built.
@@ -264,6 +268,15 @@ export class StrataPlugin {
       target.needsUpdate = true;
     }
     if (maxLayer < layerCount) geometry.setIndex(new BufferAttribute(result.lodIndices, 1));
+    if (ext.normals !== undefined && ext.normals !== 'stored' && ext.normals !== 'regenerated') {
+      fail(`${where}: normals must be "stored" or "regenerated"`);
+    }
+    if (ext.normals !== 'stored' && geometry.attributes.normal) {
+      if (targets.some((t) => t.NORMAL !== undefined)) fail(`${where}: a morph target has NORMAL, but normals is not "stored"`);
+      const triangles = maxLayer < layerCount ? result.lodIndices : indices;
+      const normals = regeneratedNormalTargets(frames, vertexCount, info.frameCount, triangles);
+      geometry.morphAttributes.normal = normals.map((a) => new BufferAttribute(a, 3));
+    }
     geometry.userData.strata = { frames: info.frameCount, maxLayer, layerCount };
 
     const stats = {
@@ -275,6 +288,79 @@ export class StrataPlugin {
     this.stats.push(stats);
     if (this.options.onStats) this.options.onStats(stats);
   }
+}
+
+// For each vertex the smallest vertex index with exactly the same frame-0 position
+// (lib/container/normals.cpp, position_groups).
+function positionGroups(p, vertexCount) {
+  const order = Array.from({ length: vertexCount }, (_, i) => i);
+  order.sort((a, b) => {
+    for (let k = 0; k < 3; ++k) {
+      const x = p[a * 3 + k], y = p[b * 3 + k];
+      if (x !== y) return x < y ? -1 : 1;
+    }
+    return a - b;
+  });
+  const groups = new Uint32Array(vertexCount);
+  for (let i = 0; i < order.length;) {
+    let j = i;
+    const r = order[i] * 3;
+    while (j < order.length) {
+      const q = order[j] * 3;
+      if (p[q] !== p[r] || p[q + 1] !== p[r + 1] || p[q + 2] !== p[r + 2]) break;
+      groups[order[j]] = order[i];
+      ++j;
+    }
+    i = j;
+  }
+  return groups;
+}
+
+// Area-weighted vertex normals of one frame, summed in doubles per position group in triangle
+// order and rounded to float as lib/container/normals.cpp does (vertex_normals).
+function vertexNormals(p, vertexCount, indices, groups, out) {
+  const sum = new Float64Array(vertexCount * 3);
+  for (let t = 0; t + 2 < indices.length; t += 3) {
+    const a = indices[t] * 3, b = indices[t + 1] * 3, c = indices[t + 2] * 3;
+    const u0 = p[b] - p[a], u1 = p[b + 1] - p[a + 1], u2 = p[b + 2] - p[a + 2];
+    const w0 = p[c] - p[a], w1 = p[c + 1] - p[a + 1], w2 = p[c + 2] - p[a + 2];
+    const n0 = u1 * w2 - u2 * w1, n1 = u2 * w0 - u0 * w2, n2 = u0 * w1 - u1 * w0;
+    for (let k = 0; k < 3; ++k) {
+      const g = groups[indices[t + k]] * 3;
+      sum[g] += n0;
+      sum[g + 1] += n1;
+      sum[g + 2] += n2;
+    }
+  }
+  for (let v = 0; v < vertexCount; ++v) {
+    const g = groups[v] * 3;
+    const len = Math.sqrt(sum[g] * sum[g] + sum[g + 1] * sum[g + 1] + sum[g + 2] * sum[g + 2]);
+    if (len > 0) {
+      out[v * 3] = sum[g] / len;
+      out[v * 3 + 1] = sum[g + 1] / len;
+      out[v * 3 + 2] = sum[g + 2] / len;
+    } else {
+      out[v * 3] = 0;
+      out[v * 3 + 1] = 0;
+      out[v * 3 + 2] = 1;
+    }
+  }
+}
+
+// The regenerated NORMAL targets (spec: "Normals and tangents"): n_k - n_0 for frames 1..F-1.
+export function regeneratedNormalTargets(frames, vertexCount, frameCount, indices) {
+  const n = vertexCount * 3;
+  const groups = positionGroups(frames.subarray(0, n), vertexCount);
+  const n0 = new Float32Array(n);
+  vertexNormals(frames.subarray(0, n), vertexCount, indices, groups, n0);
+  const targets = [];
+  for (let k = 1; k < frameCount; ++k) {
+    const nk = new Float32Array(n);
+    vertexNormals(frames.subarray(k * n, (k + 1) * n), vertexCount, indices, groups, nk);
+    for (let i = 0; i < n; ++i) nk[i] -= n0[i];  // float32 result of a float32 subtraction
+    targets.push(nk);
+  }
+  return targets;
 }
 
 function decodeHere(job) {

@@ -59,6 +59,8 @@ struct File::Impl {
     Layers layers;
     std::vector<Attribute> attributes;
     std::vector<float> frame0;  // all layers
+    // Stored morph targets by name (NORMAL, TANGENT): one accessor per target, -1 where absent.
+    std::map<std::string, std::vector<int>> stored_targets;
   };
   // decode_frame's streamed decoder of one primitive, kept between calls so that frames k, k+1,
   // ... cost one frame each: O(V * group size) memory per primitive.
@@ -179,7 +181,30 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
       a.data = container::detail::accessor_bytes(doc, index);
       p.attributes.push_back(std::move(a));
     }
+    for (const char* name : {"NORMAL", "TANGENT"}) {
+      std::vector<int> per_target;
+      bool any = false;
+      for (size_t t = 0; t < prim["targets"].size(); ++t) {
+        const json* slot = prim["targets"][t].is_object() ? gltf::detail::member(prim["targets"][t], name) : nullptr;
+        const std::string tw = where + ".targets[" + std::to_string(t) + "]." + name;
+        const int acc = slot ? int(gltf::detail::index_value(*slot, accessors, tw)) : -1;
+        if (acc >= 0) {
+          gltf::AccessorInfo ai = gltf::accessor_info(doc, acc);
+          require(ai.count == V && ai.components == 3, tw + ": not a VEC3 per vertex");
+          require(ext.stored_normals || std::string(name) != "NORMAL",
+                  tw + ": a stored NORMAL target, but the extension does not say \"normals\": \"stored\"");
+          any = true;
+        }
+        per_target.push_back(acc);
+      }
+      if (any) p.stored_targets[name] = per_target;
+    }
     PrimitiveInfo& info = p.info;
+    info.tangent_targets = p.stored_targets.count("TANGENT") > 0;
+    if (ext.stored_normals)
+      info.normals = p.stored_targets.count("NORMAL") ? "stored" : "";
+    else if (attributes->contains("NORMAL"))
+      info.normals = "regenerated";
     info.mesh = c.mesh;
     info.primitive = c.primitive;
     const json& mesh = doc.json["meshes"][size_t(c.mesh)];
@@ -361,6 +386,50 @@ Status File::compute_normals(size_t index, uint32_t max_layer, const float* posi
     for (uint32_t& i : tri) i = renumber[i];
     std::vector<uint32_t> groups = container::position_groups(base.data(), uint32_t(kept.size()));
     container::vertex_normals(positions, uint32_t(kept.size()), tri.data(), tri.size(), groups, normals);
+  });
+}
+
+Status File::decode_target(size_t index, uint32_t frame, uint32_t max_layer, const std::string& name, float* out) const {
+  if (!impl_ || index >= impl_->prims.size() || !out) return Status::failure("no such primitive");
+  const Impl::Prim& p = impl_->prims[index];
+  if (frame >= p.header.frame_count) return Status::failure("frame " + std::to_string(frame) + " is out of range");
+  return guarded([&] {
+    const uint32_t l = clamp_layer(p, max_layer);
+    const std::vector<uint32_t> kept = kept_vertices(p, l);
+    const size_t count = kept.empty() ? p.header.vertex_count : kept.size();
+    auto stored = p.stored_targets.find(name);
+    const bool regenerated = name == "NORMAL" && p.info.normals == "regenerated";
+    require(stored != p.stored_targets.end() || regenerated, "the primitive has no " + name + " morph targets");
+    if (frame == 0) {
+      std::fill(out, out + count * 3, 0.0f);
+      return;
+    }
+    if (!regenerated) {
+      const int acc = stored->second[frame - 1];
+      if (acc < 0) {  // this target has none: zeros
+        std::fill(out, out + count * 3, 0.0f);
+        return;
+      }
+      const std::vector<float> all = gltf::read_accessor_floats(impl_->doc, acc);
+      if (kept.empty()) std::copy(all.begin(), all.end(), out);
+      for (size_t i = 0; i < kept.size(); ++i) std::memcpy(out + i * 3, &all[size_t(kept[i]) * 3], 3 * sizeof(float));
+      return;
+    }
+    // Frames 0 and `frame` of the kept vertices (a coarse layer never depends on finer ones, so
+    // frame 0 of all layers has them), over the triangles strata decode uses for them.
+    std::vector<float> frames(2 * count * 3);
+    write_frame(p, kept, false, p.frame0, frames.data());
+    const Status s = decode_frame(index, frame, l, false, frames.data() + count * 3);
+    require(s.ok, s.message);
+    std::vector<uint32_t> tri = p.indices;
+    if (!kept.empty()) {
+      std::vector<uint32_t> renumber(p.header.vertex_count, 0);
+      for (size_t i = 0; i < kept.size(); ++i) renumber[kept[i]] = uint32_t(i);
+      tri = p.layers.lod_indices[l - 1];
+      for (uint32_t& i : tri) i = renumber[i];
+    }
+    const std::vector<float> target = container::regenerated_normal_targets(frames.data(), uint32_t(count), 2, tri);
+    std::copy(target.begin(), target.end(), out);
   });
 }
 

@@ -131,6 +131,12 @@ int strata_compute_normals(const strata_file* file, size_t index, uint32_t max_l
   return report(file->file.compute_normals(index, max_layer, positions, normals), error, error_size);
 }
 
+int strata_decode_target(const strata_file* file, size_t index, uint32_t frame, uint32_t max_layer, const char* name,
+                         float* out, char* error, size_t error_size) {
+  if (!file || !name) return fail("no file or name", error, error_size);
+  return report(file->file.decode_target(index, frame, max_layer, name, out), error, error_size);
+}
+
 strata_decoder* strata_decoder_create(const strata_file* file, size_t index, uint32_t max_layer, int deltas,
                                       uint32_t first, uint32_t last, char* error, size_t error_size) {
   if (!file) {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "authored_normals.h"
 #include "cli_fixture.h"
 #include "common/error.h"
 #include "container/container.h"
@@ -64,42 +65,6 @@ Angles normal_angles(const gltf::Document& a, const json& pa, const gltf::Docume
   return r;
 }
 
-// A cloth animation whose authored normals lean away from the surface normal by an angle that
-// changes per vertex and frame (as a normal map baked into the morph targets would), with TANGENT
-// targets: regenerating would change the shading by up to ~20 degrees.
-gltf::Document authored_normals_animation() {
-  const MeshSequence s = synth::cloth_sheet(10, 8);
-  gltf::Document doc = gltf::make_sequence_document(s);
-  const size_t V = s.vertex_count, F = s.frame_count();
-  auto normal = [&](size_t f, size_t v, float* n) {
-    const double a = 0.35 * std::sin(0.7 * double(v) + 0.9 * double(f)), b = 0.2 * std::cos(1.3 * double(v) + 0.4 * double(f));
-    const double x = std::sin(a), y = std::sin(b) * std::cos(a), z = std::cos(a) * std::cos(b);
-    n[0] = float(x);
-    n[1] = float(y);
-    n[2] = float(z);
-  };
-  std::vector<float> base(V * 3), tangent(V * 4, 0), delta(V * 3);
-  for (size_t v = 0; v < V; ++v) {
-    normal(0, v, &base[v * 3]);
-    tangent[v * 4] = 1;
-    tangent[v * 4 + 3] = 1;
-  }
-  json& prim = primitive0(doc);
-  prim["attributes"]["NORMAL"] = gltf::add_float_accessor(doc, base.data(), V, "VEC3", false, 34962);
-  prim["attributes"]["TANGENT"] = gltf::add_float_accessor(doc, tangent.data(), V, "VEC4", false, 34962);
-  for (size_t k = 1; k < F; ++k) {
-    for (size_t v = 0; v < V; ++v) {
-      float n[3];
-      normal(k, v, n);
-      for (size_t j = 0; j < 3; ++j) delta[v * 3 + j] = n[j] - base[v * 3 + j];
-    }
-    prim["targets"][k - 1]["NORMAL"] = gltf::add_float_accessor(doc, delta.data(), V, "VEC3", false, 34962);
-    for (size_t i = 0; i < V * 3; ++i) delta[i] = 0.05f * float(std::sin(double(i) + double(k)));
-    prim["targets"][k - 1]["TANGENT"] = gltf::add_float_accessor(doc, delta.data(), V, "VEC3", false, 34962);
-  }
-  return doc;
-}
-
 // The compressed file as a reader sees it (Draco decoded): written and read back.
 gltf::Document written_and_read(const gltf::Document& doc, const std::string& name) {
   const std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/normals";
@@ -117,7 +82,7 @@ gltf::Document round_trip(const gltf::Document& input, container::NormalsMode mo
 }
 
 TEST(Normals, AuthoredNormalAndTangentTargetsSurviveEncodeAndDecode) {
-  const gltf::Document input = authored_normals_animation();
+  const gltf::Document input = test::authored_normals_animation();
   container::EncodeResult encoded;
   gltf::Document decoded = round_trip(input, container::NormalsMode::kAuto, &encoded);
   const json& in = input.json["meshes"][0]["primitives"][0];
@@ -142,7 +107,7 @@ TEST(Normals, AuthoredNormalAndTangentTargetsSurviveEncodeAndDecode) {
 }
 
 TEST(Normals, RegenerateModeRegeneratesNormalsAndKeepsTangents) {
-  const gltf::Document input = authored_normals_animation();
+  const gltf::Document input = test::authored_normals_animation();
   container::EncodeResult encoded;
   gltf::Document decoded = round_trip(input, container::NormalsMode::kRegenerate, &encoded);
   const container::NormalsReport& r = encoded.primitives.at(0).normals;
@@ -191,7 +156,7 @@ TEST(Normals, AutoRegeneratesNormalsThatMatchTheAuthoredOnes) {
 }
 
 TEST(Normals, KeptNormalsSurviveACoarserLayerDecode) {
-  const gltf::Document input = authored_normals_animation();
+  const gltf::Document input = test::authored_normals_animation();
   container::DecodeOptions d;
   d.max_layer = 1;
   container::EncodeResult encoded;
@@ -205,7 +170,7 @@ TEST(Normals, KeptNormalsSurviveACoarserLayerDecode) {
 }
 
 TEST(Normals, NormalTargetsTheExtensionDoesNotDeclareStoredAreRefused) {
-  const gltf::Document input = authored_normals_animation();
+  const gltf::Document input = test::authored_normals_animation();
   container::ContainerOptions o;
   gltf::Document compressed = written_and_read(container::encode_document(input, o).document, "refused");
   json& ext = primitive0(compressed)["extensions"][container::kExtensionName];
@@ -251,7 +216,7 @@ TEST(Normals, MorphStressTest) { khronos_normals("MorphStressTest"); }
 class NormalsCli : public test::ContainerCli {};
 
 TEST_F(NormalsCli, NormalsOptionSummaryAndJson) {
-  gltf::write_document(authored_normals_animation(), path("in.glb"));
+  gltf::write_document(test::authored_normals_animation(), path("in.glb"));
   for (const char* mode : {"keep", "regenerate", "auto"}) {
     SCOPED_TRACE(mode);
     test::Result r = run("encode " + path("in.glb") + " -o " + path("out.glb") + " --json --normals " + mode);

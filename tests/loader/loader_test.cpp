@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <thread>
 
+#include "../container/authored_normals.h"
 #include "container/container.h"
 #include "gltf/gltf.h"
 #include "strata/strata.h"
@@ -286,6 +288,53 @@ TEST_F(Loader, TwoThreadsTwoDecoders) {
   b.join();
   EXPECT_EQ(out[0].size(), reference_.positions.size());
   EXPECT_EQ(out[0], out[1]);
+}
+
+// The NORMAL and TANGENT targets the loader gives (C++ and C) are, bit for bit, those `strata
+// decode` writes: stored (int8, --normals keep) and regenerated, all layers and layer 1.
+TEST(LoaderNormals, TargetsEqualTheContainerDecoder) {
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/loader/normals";
+  fs::create_directories(dir);
+  const gltf::Document input = test::authored_normals_animation();
+  for (auto mode : {container::NormalsMode::kKeep, container::NormalsMode::kRegenerate}) {
+    const bool keep = mode == container::NormalsMode::kKeep;
+    SCOPED_TRACE(keep ? "keep" : "regenerate");
+    container::ContainerOptions o;
+    o.normals = mode;
+    o.layers.layer_count = 3;
+    gltf::write_document(container::encode_document(input, o).document, dir + "/c.glb", container::write_options());
+    const std::vector<uint8_t> bytes = slurp(dir + "/c.glb");
+    File file;
+    ASSERT_TRUE(File::open(bytes.data(), bytes.size(), BufferLoader(), &file).ok);
+    EXPECT_EQ(file.primitive(0).normals, keep ? "stored" : "regenerated");
+    EXPECT_TRUE(file.primitive(0).tangent_targets);
+    for (uint32_t max_layer : {0u, 1u}) {
+      container::DecodeOptions d;
+      d.max_layer = max_layer;
+      const gltf::Document decoded = container::decode_document(gltf::read_document(dir + "/c.glb"), d);
+      const nlohmann::json& prim = decoded.json["meshes"][0]["primitives"][0];
+      const size_t count = gltf::accessor_info(decoded, prim["attributes"]["POSITION"].get<int>()).count;
+      for (const char* name : {"NORMAL", "TANGENT"})
+        for (uint32_t k = 1; k <= prim["targets"].size(); ++k) {
+          const std::vector<float> want = gltf::read_accessor_floats(decoded, prim["targets"][k - 1][name].get<int>());
+          std::vector<float> got(count * 3, -7.0f);
+          Status s = file.decode_target(0, k, max_layer, name, got.data());
+          ASSERT_TRUE(s.ok) << s.message;
+          EXPECT_EQ(0, std::memcmp(got.data(), want.data(), want.size() * 4)) << name << " frame " << k << " layer " << max_layer;
+        }
+    }
+    // The C API gives the same; a name without targets is an error.
+    char error[256] = {0};
+    strata_file* f = strata_open(bytes.data(), bytes.size(), nullptr, nullptr, error, sizeof error);
+    ASSERT_NE(f, nullptr) << error;
+    std::vector<float> a(file.primitive(0).vertex_count * 3), b(a.size());
+    EXPECT_EQ(strata_decode_target(f, 0, 2, 0, "NORMAL", a.data(), error, sizeof error), 0) << error;
+    ASSERT_TRUE(file.decode_target(0, 2, 0, "NORMAL", b.data()).ok);
+    EXPECT_EQ(a, b);
+    EXPECT_NE(strata_decode_target(f, 0, 2, 0, "TEXCOORD_0", a.data(), error, sizeof error), 0);
+    EXPECT_NE(std::string(error).find("no TEXCOORD_0 morph targets"), std::string::npos) << error;
+    strata_close(f);
+  }
 }
 
 TEST_F(Loader, CApi) {

@@ -12,7 +12,7 @@
 // window.strataViewer exposes the state for scripts (tests/web/browser_test.mjs):
 //   ready (a promise of the summary), summary, error, frame(), framePositions(k) (the decoded frame k
 //   of the first compressed primitive, when it was kept), geometryArray(k) (its POSITION for k = 0,
-//   else morph target k-1), and the three.js objects.
+//   else morph target k-1), normalArray(k) (the same for NORMAL), and the three.js objects.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
@@ -47,6 +47,7 @@ const state = {
   frame: () => currentFrame(),
   framePositions: (k) => framePositions(k),
   geometryArray: (k) => geometryArray(k),
+  normalArray: (k) => normalArray(k),
   renderer, scene, camera,
 };
 window.strataViewer = state;
@@ -84,6 +85,18 @@ function geometryArray(k) {
   if (!g) return null;
   const a = k === 0 ? g.attributes.position : (g.morphAttributes.position || [])[k - 1];
   return a ? Array.from(a.array) : null;
+}
+
+// Its NORMAL for k = 0, else NORMAL morph target k-1, as floats (normalized integers
+// dequantized as three.js does); null when there is none.
+function normalArray(k) {
+  const g = state.morphMesh && state.morphMesh.geometry;
+  if (!g) return null;
+  const a = k === 0 ? g.attributes.normal : (g.morphAttributes.normal || [])[k - 1];
+  if (!a) return null;
+  const out = [];
+  for (let i = 0; i < a.count; ++i) out.push(a.getX(i), a.getY(i), a.getZ(i));
+  return out;
 }
 
 function row(name, value) {

@@ -50,6 +50,10 @@ struct PrimitiveInfo {
   std::vector<uint64_t> layer_bytes;          // bytes a client fetches per layer
   double step = 0;               // quantization step of the stream
   std::vector<float> times;      // presentation time of each frame (seconds)
+  // How the primitive's NORMAL morph targets come (spec: "Normals and tangents"): "stored" (the
+  // file's own targets), "regenerated" (computed from the decoded positions) or "" (no NORMAL).
+  std::string normals;
+  bool tangent_targets = false;  // the file stores TANGENT targets
 };
 
 // A static per-vertex attribute as stored in glTF (component type and layout of the accessor).
@@ -115,6 +119,14 @@ class File {
   // Area-weighted vertex normals of one frame's positions (layers 1..max_layer), seams summed
   // over vertices at the same frame-0 position. `positions` and `normals` hold 3 floats per vertex.
   Status compute_normals(size_t index, uint32_t max_layer, const float* positions, float* normals) const;
+
+  // The morph target `name` ("NORMAL" or "TANGENT") of frame `frame` (its target frame - 1; frame
+  // 0 gives zeros) for layers 1..max_layer, 3 floats per vertex: the values `strata decode` writes
+  // into that target. Stored targets are read from the file (int8 dequantized as glTF defines);
+  // regenerated NORMAL targets are n_frame - n_0 of the area-weighted normals of the decoded
+  // positions (the normal shown is the static NORMAL plus this delta). Fails when the primitive
+  // has no such targets.
+  Status decode_target(size_t index, uint32_t frame, uint32_t max_layer, const std::string& name, float* out) const;
 
   struct Impl;  // opaque (lib/loader)
 

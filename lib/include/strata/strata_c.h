@@ -72,6 +72,11 @@ int strata_decode_frame(const strata_file* file, size_t index, uint32_t frame, u
 int strata_compute_normals(const strata_file* file, size_t index, uint32_t max_layer, const float* positions,
                            float* normals, char* error, size_t error_size);
 
+/* The NORMAL or TANGENT morph target of frame `frame` (3 floats per vertex of layers
+ * 1..max_layer) as strata decode writes it: stored, or regenerated NORMAL (strata.h). */
+int strata_decode_target(const strata_file* file, size_t index, uint32_t frame, uint32_t max_layer, const char* name,
+                         float* out, char* error, size_t error_size);
+
 /* Sequential decoding of frames [first, last) (last = 0: to the end) in display order with O(V)
  * memory. The file must outlive the decoder. */
 strata_decoder* strata_decoder_create(const strata_file* file, size_t index, uint32_t max_layer, int deltas,
