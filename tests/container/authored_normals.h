@@ -15,7 +15,7 @@ namespace strata::test {
 // changes per vertex and frame (as a normal map baked into the morph targets would), with TANGENT
 // targets: regenerating would change the shading by up to ~20 degrees.
 inline gltf::Document authored_normals_animation() {
-  const MeshSequence s = synth::cloth_sheet(10, 8);
+  const MeshSequence s = synth::cloth_sheet(10, 30);  // 1 s at 30 fps: the browser test sees it advance
   gltf::Document doc = gltf::make_sequence_document(s);
   const size_t V = s.vertex_count, F = s.frame_count();
   auto normal = [&](size_t f, size_t v, float* n) {

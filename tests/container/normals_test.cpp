@@ -225,7 +225,7 @@ TEST_F(NormalsCli, NormalsOptionSummaryAndJson) {
     const json& n = j["primitives"][0]["normals"];
     EXPECT_EQ(n["action"], std::string(mode) == "regenerate" ? "regenerated" : "kept");
     EXPECT_GT(n["regenerated_p99_degrees"].get<double>(), 1.0);
-    EXPECT_EQ(n["tangent_targets"], 7);
+    EXPECT_EQ(n["tangent_targets"], 29);
     EXPECT_GT(n["stored_bytes"].get<uint64_t>(), 0u);
   }
   test::Result r = run("encode " + path("in.glb") + " -o " + path("out.glb"));
@@ -233,7 +233,7 @@ TEST_F(NormalsCli, NormalsOptionSummaryAndJson) {
   EXPECT_NE(r.out.find("normals kept (99% within"), std::string::npos) << r.out;
   r = run("encode " + path("in.glb") + " -o " + path("out.glb") + " -v --normals regenerate");
   EXPECT_NE(r.out.find("normals regenerated (against the authored: 99% within"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("7 TANGENT targets kept"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("29 TANGENT targets kept"), std::string::npos) << r.out;
   r = run("encode " + path("in.glb") + " -o " + path("out.glb") + " --normals sometimes");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("--normals"), std::string::npos) << r.err;
