@@ -129,7 +129,7 @@ void add_decode_command(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "output .glb or .gltf")->required();
   cmd->add_option("--max-layer", args->max_layer, "decode only layers 1..l: the coarser mesh sequence on its own connectivity (0: all layers)")
       ->check(CLI::Range(1, 32));
-  cmd->add_flag("--no-normals", args->no_normals, "do not regenerate NORMAL morph targets");
+  cmd->add_flag("--no-normals", args->no_normals, "do not regenerate NORMAL morph targets (stored NORMAL and TANGENT targets are kept)");
   add_max_memory_option(*cmd, args->max_memory_mib, "decoded frames, output targets, decoder");
   cmd->add_flag("-v,--verbose", args->verbose, "per-primitive details");
   cmd->add_flag("--json", args->json, "print the summary as one JSON object");
