@@ -33,7 +33,8 @@ using test::Result;
 json& primitive0(gltf::Document& doc) { return doc.json["meshes"][0]["primitives"][0]; }
 
 // A morph animation whose primitive has authored NORMAL and TANGENT attributes and targets (as
-// exporters write them): the encoder replaces the NORMAL targets and drops the TANGENT ones.
+// exporters write them): the encoder rewrites both (int8 normalized, or regenerated normals), so
+// the input's float accessors must not stay behind.
 gltf::Document morph_with_normal_targets(const MeshSequence& s) {
   gltf::Document doc = gltf::make_sequence_document(s);
   const size_t V = s.vertex_count;
