@@ -132,15 +132,20 @@ NormalsReport code_normal_targets(const gltf::Document& input, const json& in_pr
                                   std::vector<int>& refs, json& targets, const std::vector<float>& decoded,
                                   const std::vector<uint32_t>& indices, uint32_t vertex_count, NormalsMode mode,
                                   bool* quantized, const std::string& where) {
+  // Memory: at most two arrays of (F - 1) * V * 3 floats at a time (the authored targets and the
+  // regenerated or shown ones), the size of the two frame copies the codec run no longer holds
+  // (what a viewer shows, the encoder's tables), which kEncodeFrameCopies counts.
   NormalsReport report;
   const json& in_targets = in_prim["targets"];
   const size_t frames = in_targets.size() + 1;
-  bool any_tangent = false;
-  std::vector<float> tangents = authored_deltas(input, in_targets, "TANGENT", vertex_count, &any_tangent, where);
-  if (any_tangent) {
-    int stored = 0;
-    store_targets(in_targets, "TANGENT", tangents, doc, refs, targets, vertex_count, report, quantized, &stored);
-    report.tangent_targets = stored;
+  {
+    bool any_tangent = false;
+    std::vector<float> tangents = authored_deltas(input, in_targets, "TANGENT", vertex_count, &any_tangent, where);
+    if (any_tangent) {
+      int stored = 0;
+      store_targets(in_targets, "TANGENT", tangents, doc, refs, targets, vertex_count, report, quantized, &stored);
+      report.tangent_targets = stored;
+    }
   }
 
   std::vector<float> authored = authored_deltas(input, in_targets, "NORMAL", vertex_count, &report.authored_targets, where);
@@ -154,7 +159,7 @@ NormalsReport code_normal_targets(const gltf::Document& input, const json& in_pr
     return report;
   }
   const std::vector<float> base = read_vec3(input, *base_slot, vertex_count, where + ".attributes.NORMAL");
-  const std::vector<float> regenerated = regenerated_normal_targets(decoded.data(), vertex_count, frames, indices);
+  std::vector<float> regenerated = regenerated_normal_targets(decoded.data(), vertex_count, frames, indices);
   const AngleStats regen = normal_angles(base, authored, regenerated);
   report.regenerated_p99 = regen.p99;
   report.regenerated_max = regen.max;
@@ -174,14 +179,16 @@ NormalsReport code_normal_targets(const gltf::Document& input, const json& in_pr
     return report;
   }
   // What predicting from the regenerated normal would code: the residual, as int8, measured.
-  std::vector<float> residual(authored.size());
-  for (size_t i = 0; i < residual.size(); ++i) residual[i] = authored[i] - regenerated[i];
   const size_t per_frame = size_t(vertex_count) * 3;
-  for (size_t t = 0; t + 1 < frames; ++t)
-    if (member(in_targets[t], "NORMAL"))
-      report.meshopt_residual_bytes += meshopt_vertex_bytes(snorm8_vertices(residual.data() + t * per_frame, vertex_count), vertex_count);
+  std::vector<float> residual(per_frame);
+  for (size_t t = 0; t + 1 < frames; ++t) {
+    if (!member(in_targets[t], "NORMAL")) continue;
+    for (size_t i = 0; i < per_frame; ++i) residual[i] = authored[t * per_frame + i] - regenerated[t * per_frame + i];
+    report.meshopt_residual_bytes += meshopt_vertex_bytes(snorm8_vertices(residual.data(), vertex_count), vertex_count);
+  }
 
-  std::vector<float> shown = authored;
+  std::vector<float>& shown = regenerated;  // no longer needed: reused for what readers get back
+  shown = authored;
   int stored = 0;
   store_targets(in_targets, "NORMAL", shown, doc, refs, targets, vertex_count, report, quantized, &stored);
   const AngleStats kept = normal_angles(base, authored, shown);

@@ -65,9 +65,11 @@ Angles normal_angles(const gltf::Document& a, const json& pa, const gltf::Docume
   return r;
 }
 
-// The compressed file as a reader sees it (Draco decoded): written and read back.
+// The compressed file as a reader sees it (Draco decoded): written and read back, in a folder of
+// the test's own (ctest runs tests in parallel).
 gltf::Document written_and_read(const gltf::Document& doc, const std::string& name) {
-  const std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/normals";
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/normals/" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
   fs::create_directories(dir);
   gltf::write_document(doc, dir + "/" + name + ".glb", container::write_options());
   return gltf::read_document(dir + "/" + name + ".glb");
