@@ -55,7 +55,11 @@ def main():
                         f"{n['regenerated_p99_degrees']:.2f} / {n['regenerated_max_degrees']:.2f} | "
                         f"{n['tangent_targets']} | {n['float_bytes']} | {n['stored_bytes']} | {n['meshopt_bytes']} | "
                         f"{n['meshopt_residual_bytes']} | {j['output_bytes']} |")
-    lines += ["", "Per file the `file B` column repeats on each primitive's row (it is the whole output).", ""]
+    lines += ["", "Per file the `file B` column repeats on each primitive's row (it is the whole output). The "
+              "angles here are the encoder's (the authored base NORMAL on both sides); the tests "
+              "`Normals.AnimatedMorphSphere` and `Normals.MorphStressTest` (tests/container/normals_test.cpp) "
+              "measure them again on the real `strata decode` output, Draco's 12-bit base NORMAL included, "
+              "print them and require the 99th percentile within 2 degrees.", ""]
     with open(a.out, "w") as out:
         out.write("\n".join(lines))
 

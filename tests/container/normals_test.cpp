@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -206,6 +207,8 @@ void khronos_normals(const std::string& name) {
     const json& b = decoded.json["meshes"][size_t(p.mesh)]["primitives"][size_t(p.primitive)];
     if (!a["attributes"].contains("NORMAL")) continue;
     const Angles angles = normal_angles(input, a, decoded, b);
+    std::printf("%s mesh %d primitive %d: normals %s, decoded against authored: p99 %.3f deg, max %.3f deg\n",
+                name.c_str(), p.mesh, p.primitive, p.normals.action.c_str(), angles.p99, angles.max);
     EXPECT_LE(angles.p99, 2.0) << p.normals.action;
     for (size_t t = 0; t < a["targets"].size(); ++t)
       EXPECT_EQ(b["targets"][t].contains("TANGENT"), a["targets"][t].contains("TANGENT"));
