@@ -40,11 +40,27 @@ std::vector<float> viewer_frames(const std::vector<float>& decoded, size_t value
   return out;
 }
 
+// The error bound as it holds for what a viewer shows: the stream's bound on the grid values
+// g * step, plus their rounding to binary32 (at most half an ulp of the largest coordinate, and
+// the binary64 product's own rounding, far below the other half ulp), plus how far base + delta
+// moves a coordinate from its decoded value (measured: target_delta makes it 0 almost everywhere).
+double shown_error_bound(double stream_bound, const std::vector<float>& decoded, const std::vector<float>& shown) {
+  float largest = 0;
+  double moved = 0;
+  for (size_t i = 0; i < decoded.size(); ++i) {
+    largest = std::max(largest, std::abs(decoded[i]));
+    moved = std::max(moved, std::abs(double(shown[i]) - double(decoded[i])));
+  }
+  const double ulp = double(std::nextafter(largest, std::numeric_limits<float>::infinity())) - double(largest);
+  return stream_bound + ulp + moved;
+}
+
 struct Encoded {
   EncodeOptions options;  // what the stream was coded with (the searched step among them)
   Stream stream;
   std::vector<float> decoded;  // all frames as the stream decodes them
   ErrorMetrics metrics;        // of what a viewer shows (base + delta) against the original
+  double shown_error_bound = 0;  // what the metrics' max_abs is guaranteed to stay within
 };
 
 Encoded run_codec(const MeshSequence& s, const Layers& layers, const EncodeOptions& o) {
@@ -56,6 +72,7 @@ Encoded run_codec(const MeshSequence& s, const Layers& layers, const EncodeOptio
   size_t per_frame = size_t(s.vertex_count) * 3;
   std::vector<float> shown = viewer_frames(e.decoded, per_frame, s.frame_count());
   e.metrics = compare_positions(s.positions.data(), shown.data(), s.vertex_count, s.frame_count());
+  e.shown_error_bound = shown_error_bound(e.stream.header.error_bound, e.decoded, shown);
   return e;
 }
 
@@ -116,24 +133,6 @@ Encoded search_step(const MeshSequence& s, const Layers& layers, const Container
   return best;
 }
 
-// Takes over the accessor `slot` refers to for one user: the accessor itself when nothing else
-// references it, else a copy (so a shared accessor keeps its data for its other users).
-int own(gltf::Document& doc, std::vector<int>& refs, const json& slot, const std::string& where) {
-  const size_t index = index_value(slot, refs.size(), where);  // refs has one entry per accessor
-  if (refs[index] <= 1) return int(index);
-  --refs[index];
-  json copy = doc.json["accessors"][index];
-  doc.json["accessors"].push_back(copy);
-  refs.push_back(1);
-  return int(doc.json["accessors"].size() - 1);
-}
-
-int new_accessor(gltf::Document& doc, std::vector<int>& refs, int component_type, size_t count, const char* type) {
-  doc.json["accessors"].push_back({{"componentType", component_type}, {"count", count}, {"type", type}});
-  refs.push_back(1);
-  return int(doc.json["accessors"].size() - 1);
-}
-
 int quantization_bits(const std::string& name) {
   if (name == "NORMAL") return 12;
   if (name.compare(0, 9, "TEXCOORD_") == 0) return 14;
@@ -177,23 +176,23 @@ std::vector<uint32_t> primitive_indices(const gltf::Document& input, const json&
 
 // Gives the primitive its KHR_draco_mesh_compression object and strips the data of the accessors
 // Draco now carries (indices and the listed attributes).
-void attach_draco(gltf::Document& doc, std::vector<int>& refs, json& prim, const detail::DracoMesh& draco,
+void attach_draco(gltf::Document& doc, std::vector<size_t>& refs, json& prim, const detail::DracoMesh& draco,
                   const std::vector<detail::DracoAttribute>& attributes, size_t index_count, uint32_t vertex_count) {
   json ext = {{"bufferView", gltf::add_buffer_view(doc, draco.bytes.data(), draco.bytes.size(), 0)},
               {"attributes", json::object()}};
   for (size_t i = 0; i < attributes.size(); ++i) {
-    int acc = own(doc, refs, prim["attributes"][attributes[i].name], "attributes." + attributes[i].name);
+    int acc = detail::own_accessor(doc, refs, prim["attributes"][attributes[i].name], "attributes." + attributes[i].name);
     prim["attributes"][attributes[i].name] = acc;
     detail::strip_data(doc.json["accessors"][size_t(acc)]);
     ext["attributes"][attributes[i].name] = draco.unique_ids[i];
   }
   if (prim.contains("indices")) {
-    int acc = own(doc, refs, prim["indices"], "indices");
+    int acc = detail::own_accessor(doc, refs, prim["indices"], "indices");
     prim["indices"] = acc;
     detail::strip_data(doc.json["accessors"][size_t(acc)]);
   } else {
     int type = vertex_count < 255 ? 5121 : vertex_count < 65535 ? 5123 : 5125;
-    prim["indices"] = new_accessor(doc, refs, type, index_count, "SCALAR");
+    prim["indices"] = detail::new_accessor(doc, refs, type, index_count, "SCALAR");
   }
   prim["extensions"][kDracoName] = ext;
 }
@@ -203,7 +202,7 @@ std::string frame_order_name(uint32_t group_size) {
 }
 
 // `quantized` is set when the primitive's NORMAL or TANGENT targets use KHR_mesh_quantization.
-void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs,
+void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vector<size_t>& refs,
                       const gltf::SequencePrimitive& sp, const ContainerOptions& options, PrimitiveReport& report,
                       bool* quantized) {
   json& prim = doc.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
@@ -251,7 +250,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   ext["vertexCount"] = V;
   ext["frameCount"] = F;
   ext["layerCount"] = h.layer_count;
-  ext["step"] = h.step;
+  ext["step"] = quantization_step(h);
   ext["frameOrder"] = frame_order_name(h.group_size);
   ext["groupSize"] = h.group_size;
   ext["keyframeInterval"] = h.keyframe_interval;
@@ -260,7 +259,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 
   // POSITION: no data; the decoder fills it with frame 0 of the stream. Exact min/max of that.
   const size_t per_frame = size_t(V) * 3;
-  int pos = own(doc, refs, prim["attributes"]["POSITION"], where + ".attributes.POSITION");
+  int pos = detail::own_accessor(doc, refs, prim["attributes"]["POSITION"], where + ".attributes.POSITION");
   prim["attributes"]["POSITION"] = pos;
   json& pa = doc.json["accessors"][size_t(pos)];
   detail::strip_data(pa);
@@ -276,8 +275,8 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
     json t = in_prim["targets"][k - 1];
     t.erase("NORMAL");
     t.erase("TANGENT");
-    int acc = t.contains("POSITION") ? own(doc, refs, t["POSITION"], where + ".targets.POSITION")
-                                     : new_accessor(doc, refs, 5126, V, "VEC3");
+    int acc = t.contains("POSITION") ? detail::own_accessor(doc, refs, t["POSITION"], where + ".targets.POSITION")
+                                     : detail::new_accessor(doc, refs, 5126, V, "VEC3");
     t["POSITION"] = acc;
     for (size_t i = 0; i < per_frame; ++i) delta[i] = detail::target_delta(e.decoded[i], e.decoded[k * per_frame + i]);
     json& ta = doc.json["accessors"][size_t(acc)];
@@ -298,8 +297,9 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   report.vertices = V;
   report.frames = uint32_t(F);
   report.layers = h.layer_count;
-  report.step = h.step;
-  report.error_bound = h.error_bound;  // the stream's own guarantee
+  report.step = quantization_step(h);
+  report.error_bound = e.shown_error_bound;
+  report.stream_error_bound = h.error_bound;
   report.kg = e.metrics.kg;
   report.max_abs = e.metrics.max_abs;
   report.draco_bytes = draco.bytes.size();
@@ -313,7 +313,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 // that its error stays within `bound`. Returns nothing (primitive untouched) when Draco cannot
 // carry it.
 std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, gltf::Document& doc,
-                                                   std::vector<int>& refs, size_t m, size_t p, double bound) {
+                                                   std::vector<size_t>& refs, size_t m, size_t p, double bound) {
   const json& in_prim = input.json["meshes"][m]["primitives"][p];
   if (!in_prim.contains("attributes") || !in_prim["attributes"].contains("POSITION")) return {};
   std::string where = input.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
@@ -376,7 +376,7 @@ std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, 
 // A weights output accessor whose every keyframe is all zeros or has exactly one weight of 1
 // (the rest 0) becomes sparse: the zeros need no bytes. Returns the bytes saved (0: unchanged).
 // `output`: the sampler's output member, an accessor of the input.
-bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs, const json& output_slot,
+bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vector<size_t>& refs, const json& output_slot,
                      uint64_t* before, uint64_t* after) {
   const int output = int(index_value(output_slot, array_size(input.json, "accessors", input.name), input.name + ": sampler output"));
   const json& a = input.json["accessors"][size_t(output)];
@@ -393,7 +393,7 @@ bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vect
   int type = w.size() <= 256 ? 5121 : w.size() <= 65536 ? 5123 : 5125;
   size_t isize = detail::component_size(type);
   if (ones.size() * (isize + 4) * 2 >= w.size() * 4) return false;  // not worth it
-  int acc = own(doc, refs, output_slot, input.name + ": sampler output");
+  int acc = detail::own_accessor(doc, refs, output_slot, input.name + ": sampler output");
   json& out = doc.json["accessors"][size_t(acc)];
   detail::strip_data(out);
   *before += w.size() * 4;
@@ -433,8 +433,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
   result.document = input;
   gltf::Document& doc = result.document;
   // How many places use each accessor, so that a shared one is copied before it is changed.
-  const std::vector<size_t> reference_counts = gltf::accessor_reference_counts(doc.json);
-  std::vector<int> refs(reference_counts.begin(), reference_counts.end());
+  std::vector<size_t> refs = gltf::accessor_reference_counts(doc.json);
   bool quantized = false;  // some NORMAL or TANGENT target written as int8 (KHR_mesh_quantization)
 
   for (const gltf::SequencePrimitive& sp : sequences) {
@@ -458,7 +457,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
 
   // The error bound static primitives get: the finest of the animated ones, or the -q/--step rule.
   double bound = std::numeric_limits<double>::infinity();
-  for (const auto& r : result.primitives) bound = std::min(bound, r.error_bound);
+  for (const auto& r : result.primitives) bound = std::min(bound, r.stream_error_bound);
   if (options.compress_static && doc.json.contains("meshes")) {
     for (size_t m = 0; m < doc.json["meshes"].size(); ++m) {
       const json& mesh = input.json["meshes"][m];

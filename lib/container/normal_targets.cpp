@@ -54,7 +54,7 @@ uint64_t meshopt_vertex_bytes(const std::vector<uint8_t>& vertices, uint32_t ver
 // Writes one delta target (V * 3 floats) as a new accessor and replaces `delta` by what a reader
 // gets back from it: no data when all are zero, int8 normalized when every value fits in [-1, 1],
 // else float.
-int store_delta(gltf::Document& doc, std::vector<int>& refs, std::vector<float>& delta, uint32_t vertex_count,
+int store_delta(gltf::Document& doc, std::vector<size_t>& refs, std::vector<float>& delta, uint32_t vertex_count,
                 NormalsReport& report, bool* quantized) {
   report.float_bytes += uint64_t(vertex_count) * 12;
   refs.push_back(1);
@@ -101,7 +101,7 @@ std::vector<float> authored_deltas(const gltf::Document& input, const json& in_t
 // Writes the targets' `name` accessors from `deltas` (replaced by what readers get back). Targets
 // that share an input accessor share the output one.
 void store_targets(const json& in_targets, const char* name, std::vector<float>& deltas, gltf::Document& doc,
-                   std::vector<int>& refs, json& targets, uint32_t vertex_count, NormalsReport& report, bool* quantized,
+                   std::vector<size_t>& refs, json& targets, uint32_t vertex_count, NormalsReport& report, bool* quantized,
                    int* stored) {
   const size_t per_frame = size_t(vertex_count) * 3;
   std::map<size_t, std::pair<int, size_t>> written;  // input accessor -> output accessor, its target
@@ -129,7 +129,7 @@ void store_targets(const json& in_targets, const char* name, std::vector<float>&
 }  // namespace
 
 NormalsReport code_normal_targets(const gltf::Document& input, const json& in_prim, gltf::Document& doc,
-                                  std::vector<int>& refs, json& targets, const std::vector<float>& decoded,
+                                  std::vector<size_t>& refs, json& targets, const std::vector<float>& decoded,
                                   const std::vector<uint32_t>& indices, uint32_t vertex_count, NormalsMode mode,
                                   bool* quantized, const std::string& where) {
   // Memory: at most two arrays of (F - 1) * V * 3 floats at a time (the authored targets and the
