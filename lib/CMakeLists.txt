@@ -71,7 +71,8 @@ strata_part(strata_codec_encoder codec REST FILES encoder.cpp)
 strata_part(strata_io io REST)
 strata_part(strata_gltf_writer gltf REST FILES make.cpp nodes.cpp prune.cpp replace.cpp stored.cpp write.cpp
   LINK ${json} draco::draco)
-strata_part(strata_container_coder container REST FILES decode.cpp draco_mesh.cpp encode.cpp LINK ${json} draco::draco)
+strata_part(strata_container_coder container REST FILES decode.cpp draco_mesh.cpp encode.cpp normal_targets.cpp
+  LINK ${json} draco::draco meshoptimizer::meshoptimizer)
 
 # Every .cpp of lib/ belongs to exactly one part: a new file must be placed (decoder or rest).
 file(GLOB_RECURSE all_sources CONFIGURE_DEPENDS ${STRATA_LIB_DIR}/*.cpp)
@@ -97,7 +98,7 @@ strata_module(strata_io PARTS strata_io PUBLIC strata_mesh)
 strata_module(strata_gltf PARTS strata_gltf_reader strata_gltf_writer PUBLIC strata_mesh strata_codec ${json}
   PRIVATE draco::draco meshoptimizer::meshoptimizer)
 strata_module(strata_container PARTS strata_container_reader strata_container_coder
-  PUBLIC strata_gltf strata_codec strata_layers strata_metrics PRIVATE draco::draco)
+  PUBLIC strata_gltf strata_codec strata_layers strata_metrics PRIVATE draco::draco meshoptimizer::meshoptimizer)
 strata_module(strata_loader PARTS strata_loader PUBLIC strata_container)
 
 # The two libraries an application links. Only lib/include is the decoder's interface; the full
@@ -118,4 +119,4 @@ add_library(strata::strata ALIAS strata)
 set_target_properties(strata PROPERTIES EXPORT_NAME strata)
 target_include_directories(strata PUBLIC $<BUILD_INTERFACE:${STRATA_LIB_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/strata/internal>)
-target_link_libraries(strata PUBLIC strata_decoder ${json} PRIVATE draco::draco)
+target_link_libraries(strata PUBLIC strata_decoder ${json} PRIVATE draco::draco meshoptimizer::meshoptimizer)
