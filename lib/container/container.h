@@ -4,8 +4,9 @@
 //
 // encode_document turns a plain document (as gltf::read_document returns it) into a compressed
 // one; decode_document turns a compressed document (Draco already decoded by the gltf reader)
-// back into standard glTF with float morph targets. Everything the container does not code
-// (materials, skins, other animations, extras, unknown extensions) passes through untouched.
+// back into standard glTF with float morph targets. Everything else (materials, skins, other
+// animations, extras, unknown extensions) passes through, its data compressed as gltfpack -cc
+// compresses it (ContainerOptions::meshopt) unless switched off.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +16,7 @@
 
 #include "codec/codec.h"
 #include "codec/stream.h"
+#include "gltf/compact.h"
 #include "gltf/document.h"
 #include "gltf/sequence.h"
 #include "layers/layers.h"
@@ -39,6 +41,11 @@ struct ContainerOptions {
   // target at weight 1 per keyframe) as a standard sparse accessor: 1 index + 1 value per keyframe
   // instead of one float per target and keyframe. Lossless.
   bool compact_weights = true;
+  // Everything else a file carries (animation keyframes, skins, attributes and indices not in
+  // Draco) made small as gltfpack -cc does: gltf::compact_document, then EXT_meshopt_compression
+  // on write. Keyframes are quantized (options and errors in EncodeResult::compact).
+  bool meshopt = true;
+  gltf::CompactOptions compact;
   // Called with a short progress message (which primitive, which search step); may be empty.
   std::function<void(const std::string&)> progress;
   // Cap on the memory the encode takes (bytes): the input document and its copy, and the frames
@@ -90,6 +97,7 @@ struct EncodeResult {
   int compacted_weight_accessors = 0;
   uint64_t weights_bytes_before = 0;  // dense output bytes of the compacted accessors
   uint64_t weights_bytes_after = 0;   // their sparse indices + values
+  gltf::CompactReport compact;        // with ContainerOptions::meshopt
 };
 
 // Compresses every triangle primitive with POSITION morph targets. Throws Error on input it

@@ -14,6 +14,7 @@
 #include "container/container.h"
 #include "container/internal.h"
 #include "gltf/accessor.h"
+#include "gltf/compact.h"
 #include "gltf/json_util.h"
 #include "gltf/prune.h"
 #include "metrics/metrics.h"
@@ -519,6 +520,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
   }
 
   gltf::prune_unused_accessors(doc, input.json);  // e.g. the dropped NORMAL/TANGENT targets
+  if (options.meshopt) result.compact = gltf::compact_document(doc, options.compact);
   if (!result.primitives.empty()) detail::declare_required(doc.json, kExtensionName);
   if (!result.primitives.empty() || !result.static_primitives.empty()) detail::declare_required(doc.json, kDracoName);
   return result;

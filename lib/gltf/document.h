@@ -70,9 +70,19 @@ struct WriteOptions {
 // KHR_draco_mesh_compression / STRATA_morph_compression on primitives.
 const std::vector<std::string>& default_buffer_view_paths();
 
+// A compression request: a bufferView whose extensions.EXT_meshopt_compression object has no
+// "buffer" yet, only "byteStride" (a multiple of 4 that divides the view's byteLength) and
+// optionally "filter" (QUATERNION, EXPONENTIAL). The document's bytes stay the decoded data; the
+// writer codes the view with meshoptimizer (ATTRIBUTES mode) when that is smaller, using the filter
+// only if it gives the bytes back exactly, and moves the view into a fallback buffer without data
+// (the extension's rules); otherwise the request is dropped and the view written as it is.
+inline constexpr const char* kMeshoptName = "EXT_meshopt_compression";
+
 // Writes .glb or .gltf (by the extension of path; .gltf gets "<stem>.bin" beside it unless
 // embedded). Before writing, the buffers are repacked: only referenced bufferViews are kept, their
-// bytes copied into one buffer (4-byte aligned, or to byteStride's alignment), and renumbered.
+// bytes copied into one buffer (4-byte aligned, or to byteStride's alignment), and renumbered;
+// views with a compression request are coded, their bytes in the same buffer, the views
+// themselves in a second buffer (the fallback, no data) declared as the extension requires.
 // External images are embedded into the GLB, or copied beside a .gltf written elsewhere.
 // Every file (.glb, or .gltf + .bin + copied images) is written to a temporary beside it and all
 // are renamed only when all are complete (OutputFiles). A target that is one of document.sources

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,12 @@ void check_buffer_views(const Document& document);
 // meshopt.cpp: decodes EXT_meshopt_compression bufferViews into their fallback buffers and
 // removes the extension from the document.
 void decode_meshopt(Document& document);
+
+// meshopt.cpp: the EXT_meshopt_compression ATTRIBUTES coding of a bufferView's `size` bytes as
+// `request` (a compression request, document.h) asks: its filter is used only when the filter
+// gives the bytes back exactly (else it is erased from the request); mode and count are filled in.
+// Nothing when the request cannot be met or the coding would not be smaller.
+std::optional<std::vector<uint8_t>> encode_meshopt(const uint8_t* data, size_t size, nlohmann::json& request);
 
 // draco.cpp: replaces every KHR_draco_mesh_compression primitive by plain accessors, taking the
 // decoded data's bytes from the budget before each primitive's data is made.

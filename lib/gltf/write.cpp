@@ -153,6 +153,7 @@ Document repack(const Document& document, const WriteOptions& options) {
   detail::check_buffer_views(doc);
 
   std::vector<uint8_t> packed;
+  uint64_t fallback_bytes = 0;  // buffer 1: the uncompressed layout of the meshopt-coded views
   std::vector<int64_t> renumber(views, -1);
   json new_views = json::array();
   for (size_t i = 0; i < views; ++i) {
@@ -163,10 +164,28 @@ Document repack(const Document& document, const WriteOptions& options) {
     size_t length = view["byteLength"].get<size_t>();
     // 4-byte alignment satisfies every component type and any byteStride (a multiple of 4).
     packed.resize((packed.size() + 3) / 4 * 4, 0);
-    view["buffer"] = 0;
-    view["byteOffset"] = packed.size();
     const uint8_t* src = doc.buffers[buffer].data() + offset;
-    packed.insert(packed.end(), src, src + length);
+    json* request = nullptr;
+    if (auto e = view.find("extensions"); e != view.end() && e->is_object())
+      if (auto r = e->find(kMeshoptName); r != e->end() && r->is_object()) request = &*r;
+    std::optional<std::vector<uint8_t>> coded;
+    if (request && !member(*request, "buffer")) {
+      coded = detail::encode_meshopt(src, length, *request);
+      if (!coded) detail::remove_extension_object(view, kMeshoptName);
+    }
+    if (coded) {
+      (*request)["buffer"] = 0;
+      (*request)["byteOffset"] = packed.size();
+      (*request)["byteLength"] = coded->size();
+      packed.insert(packed.end(), coded->begin(), coded->end());
+      view["buffer"] = 1;
+      view["byteOffset"] = fallback_bytes;
+      fallback_bytes += (length + 3) / 4 * 4;
+    } else {
+      view["buffer"] = 0;
+      view["byteOffset"] = packed.size();
+      packed.insert(packed.end(), src, src + length);
+    }
     renumber[i] = int64_t(new_views.size());
     new_views.push_back(view);
   }
@@ -181,6 +200,13 @@ Document repack(const Document& document, const WriteOptions& options) {
     json buffer = {{"byteLength", packed.size()}};
     root["buffers"] = json::array({buffer});
     doc.buffers.push_back(std::move(packed));
+  }
+  if (fallback_bytes > 0) {
+    // The extension's fallback: a buffer without data, so the extension must be required.
+    root["buffers"].push_back({{"byteLength", fallback_bytes}, {"extensions", {{kMeshoptName, {{"fallback", true}}}}}});
+    doc.buffers.emplace_back(fallback_bytes, 0);
+    for (const char* list : {"extensionsUsed", "extensionsRequired"})
+      if (!detail::has_extension_declared(root, list, kMeshoptName)) root[list].push_back(kMeshoptName);
   }
   return doc;
 }

@@ -28,6 +28,7 @@ struct EncodeArgs {
   bool keep_static = false;
   bool sequential = false;
   bool dense_weights = false;
+  bool no_meshopt = false;
   bool verbose = false;
   bool json = false;
   uint64_t max_memory_mib = 0;  // --max-memory
@@ -46,6 +47,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   o.compress_static = !a.keep_static;
   o.edgebreaker = !a.sequential;
   o.compact_weights = !a.dense_weights;
+  o.meshopt = !a.no_meshopt;
   if (a.verbose || isatty(2)) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
   container::EncodeResult r = container::encode_document(doc, o);
   const std::vector<WrittenFile> written = gltf::write_document(r.document, a.output, container::write_options());
@@ -140,6 +142,9 @@ void add_encode_command(CLI::App& app) {
                 "code connectivity with Draco's sequential encoding only (default: edgebreaker + vertex map where exact and smaller)");
   cmd->add_flag("--keep-static", args->keep_static, "leave primitives without morph targets uncompressed (default: KHR_draco, lossy: POSITION quantized within the animated primitives' error bound or the --bits/--step rule)");
   cmd->add_flag("--dense-weights", args->dense_weights, "keep a one-hot weights animation dense (default: sparse accessor)");
+  cmd->add_flag("--no-meshopt", args->no_meshopt,
+                "leave animations, skins and data outside Draco as they are (default: keyframes quantized as gltfpack -cc "
+                "does, rotations on a 12-bit grid, translation/scale 16-bit mantissa, weights 16-bit; all of it EXT_meshopt_compression)");
   cmd->add_flag("-v,--verbose", args->verbose, "progress and per-primitive details");
   cmd->add_flag("--json", args->json, "print the summary as one JSON object");
   add_max_memory_option(*cmd, args->max_memory_mib, "the frames and the encoder's copies of them");
