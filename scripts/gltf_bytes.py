@@ -16,12 +16,11 @@ import sys
 
 
 def read(path):
-    """(json, binary-chunk size or None, file size) of a .glb or .gltf."""
+    """(json, bytes of the JSON) of a .glb (its JSON chunk) or .gltf (the whole file)."""
     data = open(path, 'rb').read()
     if data[:4] == b'glTF':
         n = struct.unpack('<I', data[12:16])[0]
-        j = json.loads(data[20:20 + n])
-        return j, n
+        return json.loads(data[20:20 + n]), n
     return json.loads(data), len(data)
 
 
@@ -79,19 +78,13 @@ def categories(j):
 
 
 def breakdown(path):
-    j, chunk = read(path)
-    out = {'file': os.path.basename(path), 'bytes': os.path.getsize(path), 'json': chunk if chunk is not None else 0}
-    glb = open(path, 'rb').read(4) == b'glTF'
-    if glb:
-        out['json'] = struct.unpack('<I', open(path, 'rb').read(16)[12:16])[0]
+    j, json_bytes = read(path)
+    out = {'file': os.path.basename(path), 'bytes': os.path.getsize(path), 'json': json_bytes}
     cat = categories(j)
     parts = {}
-    fallback = set()
-    for b_i, b in enumerate(j.get('buffers', [])):
-        if 'EXT_meshopt_compression' in b.get('extensions', {}) and 'uri' not in b and b_i > 0:
-            fallback.add(b_i)
-        if b.get('extensions', {}).get('EXT_meshopt_compression', {}).get('fallback') and 'uri' not in b:
-            fallback.add(b_i)
+    # EXT_meshopt_compression fallback buffers hold no bytes of their own.
+    fallback = {i for i, b in enumerate(j.get('buffers', []))
+                if b.get('extensions', {}).get('EXT_meshopt_compression', {}).get('fallback')}
     for i, v in enumerate(j.get('bufferViews', [])):
         name = cat.get(i, 'unreferenced')
         mo = v.get('extensions', {}).get('EXT_meshopt_compression')

@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """Regenerates results/README.md and the rate-distortion plots in results/ from measurements.
 
-Usage: scripts/results.py [--strata build/bin/strata] [--data ../shared/data] [--quick] [--only all|web|speed]
+Usage: scripts/results.py [--strata build/bin/strata] [--data ../shared/data] [--quick]
+                          [--only all|web|speed|parity] [--baseline OTHER_STRATA]
 
 Runs `strata bench --json` over a quantization sweep for each coder mode on the paper's
 sequences (Chicken, Cow), interpolates bpvf at the paper's KG points (log-KG linear), and
-measures single-thread encode/decode throughput. Everything printed comes from this run.
+measures single-thread encode/decode throughput, and compares whole files with gltfpack -cc.
+Everything printed comes from this run.
 """
 import argparse, json, math, os, platform, subprocess, sys, datetime
 
@@ -228,12 +230,68 @@ def predictor_speed_lines(a):
     return lines
 
 
-def replace_speed_section(readme, lines):
-    """Splices a new speed section into an existing results page (for --only speed)."""
+# The morph-animated files of issue 15's "never larger than gltfpack" (under --data).
+PARITY_FILES = ["gltf-samples/AnimatedMorphCube/AnimatedMorphCube.gltf",
+                "gltf-samples/AnimatedMorphSphere/AnimatedMorphSphere.gltf",
+                "gltf-samples/MorphStressTest/MorphStressTest.gltf",
+                "gltf-samples/MorphPrimitivesTest/MorphPrimitivesTest.gltf",
+                "gltf-samples/SimpleMorph/SimpleMorph.gltf",
+                "gltf-samples/RobotExpressive/RobotExpressive.glb",
+                "gltf-samples/Horse/Horse.glb",
+                "chicken.glb", "cow.glb", "dance.glb", "horse-gallop.glb"]
+
+
+def parity_section(a):
+    """Default `strata encode` against `gltfpack -cc` per file, with where each file's bytes go."""
+    import tempfile
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    from gltf_bytes import breakdown
+    tmp = tempfile.mkdtemp(prefix="strata-parity-")
+    lines = ["## Against gltfpack -cc (default settings, whole files)", "",
+             "Issue 15: at default settings `strata encode` must be at most gltfpack -cc's size plus 5% and 1 KB. "
+             "Bytes of the",
+             "whole .glb each tool writes from the same input" +
+             (f"; *before* is `{a.baseline}`." if a.baseline else ".") + " The breakdown "
+             "(`scripts/gltf_bytes.py`) puts each bufferView",
+             "in the category of its first user; gltfpack keeps morph targets in the vertex attributes' bufferViews.", "",
+             "| file | strata | gltfpack -cc | strata / gltfpack | bound (x1.05 + 1 KB) |" + (" before |" if a.baseline else ""),
+             "|---|---|---|---|---|" + ("---|" if a.baseline else "")]
+    details = []
+    def short(b):
+        parts = [f"JSON {b['json']}"] + [f"{k} {v}" for k, v in b["parts"].items() if v]
+        return ", ".join(parts)
+    for f in PARITY_FILES:
+        src = os.path.join(a.data, f)
+        if not os.path.exists(src):
+            continue
+        stem = os.path.splitext(os.path.basename(f))[0]
+        ours, theirs, before = (os.path.join(tmp, stem + x) for x in (".strata.glb", ".gltfpack.glb", ".before.glb"))
+        subprocess.run([a.strata, "encode", src, "-o", ours], check=True, capture_output=True)
+        subprocess.run(["gltfpack", "-i", src, "-o", theirs, "-cc"], check=True, capture_output=True)
+        if a.baseline:
+            subprocess.run([a.baseline, "encode", src, "-o", before], check=True, capture_output=True)
+        o, t = os.path.getsize(ours), os.path.getsize(theirs)
+        limit = t * 1.05 + 1024
+        row = f"| {stem} | {o:,} | {t:,} | {o / t:.2f} | {'within' if o <= limit else 'OVER'} |"
+        if a.baseline:
+            row += f" {os.path.getsize(before):,} |"
+        lines.append(row)
+        details.append(f"- **{stem}** strata: {short(breakdown(ours))}; gltfpack: {short(breakdown(theirs))}" +
+                       (f"; before: {short(breakdown(before))}" if a.baseline else ""))
+    lines += ["", "Where the bytes go (bytes per category):", ""] + details + [""]
+    return lines
+
+
+def replace_section(readme, heading, lines):
+    """Splices a new section (from `heading` to the next ## heading) into an existing results page,
+    or appends it when the page has none yet."""
     text = open(readme).read()
-    begin = text.index("## Speed (")
-    end = text.find("\n## ", begin)
-    end = len(text) if end < 0 else end + 1
+    begin = text.find(heading)
+    if begin < 0:
+        begin = end = len(text)
+    else:
+        end = text.find("\n## ", begin)
+        end = len(text) if end < 0 else end + 1
     with open(readme, "w") as f:
         f.write(text[:begin] + "\n".join(lines) + "\n" + text[end:])
 
@@ -244,14 +302,18 @@ def main():
     ap.add_argument("--data", default=os.path.join(ROOT, "..", "shared", "data"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results"))
     ap.add_argument("--quick", action="store_true", help="fewer sweep points (for a smoke run)")
-    ap.add_argument("--only", choices=["all", "web", "speed"], default="all",
+    ap.add_argument("--only", choices=["all", "web", "speed", "parity"], default="all",
                     help="web: regenerate only results/web.md (the WASM throughput); speed: re-measure only the "
-                         "speed table of results/README.md")
+                         "speed table of results/README.md; parity: only the gltfpack table")
+    ap.add_argument("--baseline", help="another strata binary whose sizes the gltfpack table shows as 'before'")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    if a.only == "speed":
+    if a.only in ("speed", "parity"):
         readme = os.path.join(a.out, "README.md")
-        replace_speed_section(readme, speed_section(a))
+        if a.only == "speed":
+            replace_section(readme, "## Speed (", speed_section(a))
+        else:
+            replace_section(readme, "## Against gltfpack -cc", parity_section(a))
         print(readme)
         return
     web_results(os.path.dirname(os.path.dirname(a.strata)), a.out)
@@ -310,6 +372,7 @@ def main():
         lines += [f"Speed of HB near KG {kg_target} (KG {bits_at['kg']:.4f}, {bits_at['bpvf']:.2f} bpvf): "
                   f"see the speed table below.", ""]
     lines += speed_section(a)
+    lines += parity_section(a)
     # Layer decomposition speed (Google Benchmark).
     bench_bin = os.path.join(os.path.dirname(a.strata), "strata_bench")
     if os.path.exists(bench_bin):

@@ -3,9 +3,11 @@
 //
 //   import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 //   import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
+//   import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 //   import { StrataPlugin } from './strata-gltf-plugin.js';
 //   const loader = new GLTFLoader();
 //   loader.setDRACOLoader(new DRACOLoader().setDecoderPath('.../three/examples/jsm/libs/draco/gltf/'));
+//   loader.setMeshoptDecoder(MeshoptDecoder);  // keyframes, skins and other data (EXT_meshopt_compression)
 //   loader.register((parser) => new StrataPlugin(parser, { maxLayer: 0 }));
 //   const gltf = await loader.loadAsync(url);  // gltf.animations play through AnimationMixer as usual
 //
@@ -38,6 +40,7 @@ import { mapPointsToVertices } from './strata-vertex-map.js';
 
 export const EXTENSION_NAME = 'STRATA_morph_compression';
 const DRACO = 'KHR_draco_mesh_compression';
+const MESHOPT = 'EXT_meshopt_compression';
 
 // Extensions GLTFLoader implements itself or through its bundled plugins (three r150+), for the
 // extensionsRequired check. A required extension outside this list and the registered plugins
@@ -75,6 +78,9 @@ export class StrataPlugin {
       if (!known) fail(`the file requires the glTF extension ${name}, which this loader does not support`);
       if (name === DRACO && !this.parser.extensions[DRACO]) {
         fail('the file requires KHR_draco_mesh_compression: call GLTFLoader.setDRACOLoader() first');
+      }
+      if (name === MESHOPT && !this.parser.options.meshoptDecoder) {
+        fail('the file requires EXT_meshopt_compression: call GLTFLoader.setMeshoptDecoder() first');
       }
     }
     if (used.includes(EXTENSION_NAME) && !required.includes(EXTENSION_NAME)) {

@@ -7,6 +7,7 @@
 // again to give the target accessors their exact min/max and to measure the error.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 
@@ -142,9 +143,63 @@ int quantization_bits(const std::string& name) {
   return 0;  // TANGENT, WEIGHTS_n, JOINTS_n, custom: unquantized (exact)
 }
 
+// Skin weights and tangents as KHR_mesh_quantization and gltfpack store them, so that Draco (which
+// codes integer attributes exactly and quantizes only NORMAL, TEX_COORD and COLOR floats) codes
+// them compactly: float WEIGHTS_0 (the only weight set) as normalized unsigned shorts whose sum
+// per vertex stays exactly 65535, float TANGENT as normalized shorts (w stays exactly +-1).
+// Changes each value by at most 1/65535 (weights) and 1/32767 (tangents). Returns whether
+// KHR_mesh_quantization is needed (the tangent; weights as unsigned shorts are core glTF).
+bool quantize_for_draco(detail::DracoAttribute& a, bool several_weight_sets) {
+  if (a.component_type != 5126) return false;
+  const size_t values = a.bytes.size() / 4;
+  std::vector<float> f(values);
+  std::memcpy(f.data(), a.bytes.data(), values * 4);
+  std::vector<uint8_t> out(values * 2);
+  auto put = [&](size_t i, long q) {
+    out[2 * i] = uint8_t(q & 0xff);
+    out[2 * i + 1] = uint8_t((q >> 8) & 0xff);
+  };
+  if (a.name == "WEIGHTS_0" && !several_weight_sets) {
+    const size_t n = size_t(a.components);
+    for (size_t v = 0; v < values / n; ++v) {
+      double sum = 0;
+      for (size_t c = 0; c < n; ++c) {
+        const float w = f[v * n + c];
+        if (!(w >= 0 && w <= 1)) return false;
+        sum += w;
+      }
+      if (!(sum > 0.99 && sum < 1.01)) return false;  // not normalized: left exact
+      long q[4], total = 0;
+      size_t big = 0;
+      for (size_t c = 0; c < n; ++c) {
+        q[c] = std::lround(f[v * n + c] / sum * 65535.0);
+        total += q[c];
+        if (q[c] > q[big]) big = c;
+      }
+      q[big] += 65535 - total;  // the largest weight takes the rounding (stays in 0..65535)
+      for (size_t c = 0; c < n; ++c) put(v * n + c, q[c]);
+    }
+    a.bytes = std::move(out);
+    a.component_type = 5123;
+    a.normalized = true;
+    return false;
+  }
+  if (a.name == "TANGENT" && a.components == 4) {
+    for (size_t i = 0; i < values; ++i) {
+      if (!(f[i] >= -1 && f[i] <= 1)) return false;
+      put(i, std::lround(double(f[i]) * 32767.0));
+    }
+    a.bytes = std::move(out);
+    a.component_type = 5122;
+    a.normalized = true;
+    return true;
+  }
+  return false;
+}
+
 // The primitive's attributes (all but those in `skip`) read for Draco, in key order.
 std::vector<detail::DracoAttribute> static_attributes(const gltf::Document& input, const json& prim, bool with_position,
-                                                      const std::string& where) {
+                                                      const std::string& where, bool* mesh_quantization) {
   std::vector<detail::DracoAttribute> out;
   const size_t accessors = array_size(input.json, "accessors", input.name);
   const json* attributes = member(prim, "attributes");
@@ -162,6 +217,7 @@ std::vector<detail::DracoAttribute> static_attributes(const gltf::Document& inpu
     a.normalized = info.normalized;
     a.bytes = detail::accessor_bytes(input, index);
     a.quantization_bits = quantization_bits(a.name);
+    *mesh_quantization |= quantize_for_draco(a, attributes->contains("WEIGHTS_1"));
     out.push_back(std::move(a));
   }
   return out;
@@ -185,7 +241,10 @@ void attach_draco(gltf::Document& doc, std::vector<int>& refs, json& prim, const
   for (size_t i = 0; i < attributes.size(); ++i) {
     int acc = own(doc, refs, prim["attributes"][attributes[i].name], "attributes." + attributes[i].name);
     prim["attributes"][attributes[i].name] = acc;
-    detail::strip_data(doc.json["accessors"][size_t(acc)]);
+    json& accessor = doc.json["accessors"][size_t(acc)];
+    detail::strip_data(accessor);
+    accessor["componentType"] = attributes[i].component_type;  // quantize_for_draco may have changed it
+    if (attributes[i].normalized) accessor["normalized"] = true;
     ext["attributes"][attributes[i].name] = draco.unique_ids[i];
   }
   if (prim.contains("indices")) {
@@ -203,8 +262,10 @@ std::string frame_order_name(uint32_t group_size) {
   return group_size == 1 ? "lopc" : group_size == 2 ? "lbpc" : "hier";
 }
 
+// `mesh_quantization` is set when an attribute became KHR_mesh_quantization data.
 void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs,
-                      const gltf::SequencePrimitive& sp, const ContainerOptions& options, PrimitiveReport& report) {
+                      const gltf::SequencePrimitive& sp, const ContainerOptions& options, PrimitiveReport& report,
+                      bool* mesh_quantization) {
   json& prim = doc.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
   const json& in_prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
   std::string where = input.name + ": meshes[" + std::to_string(sp.mesh) + "].primitives[" + std::to_string(sp.primitive) + "]";
@@ -213,7 +274,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   const size_t F = original.frame_count();
 
   // Draco first: the stream is coded on the connectivity as Draco decodes it.
-  std::vector<detail::DracoAttribute> attributes = static_attributes(input, in_prim, false, where);
+  std::vector<detail::DracoAttribute> attributes = static_attributes(input, in_prim, false, where, mesh_quantization);
   detail::DracoChoice choice;
   try {
     choice = detail::draco_encode_animated(V, original.indices, attributes, options.edgebreaker, where);
@@ -308,7 +369,8 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 // that its error stays within `bound`. Returns nothing (primitive untouched) when Draco cannot
 // carry it.
 std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, gltf::Document& doc,
-                                                   std::vector<int>& refs, size_t m, size_t p, double bound) {
+                                                   std::vector<int>& refs, size_t m, size_t p, double bound,
+                                                   bool* mesh_quantization) {
   const json& in_prim = input.json["meshes"][m]["primitives"][p];
   if (!in_prim.contains("attributes") || !in_prim["attributes"].contains("POSITION")) return {};
   std::string where = input.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
@@ -321,7 +383,8 @@ std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, 
   uint32_t V = uint32_t(info.count);
   std::vector<uint32_t> indices = primitive_indices(input, in_prim, V, where);
   if (indices.empty() || indices.size() % 3 != 0 || uint64_t(V) > 3 * uint64_t(indices.size() / 3)) return {};
-  std::vector<detail::DracoAttribute> attributes = static_attributes(input, in_prim, true, where);
+  bool mesh_quantized = false;  // reported only when Draco carries the primitive
+  std::vector<detail::DracoAttribute> attributes = static_attributes(input, in_prim, true, where, &mesh_quantized);
   StaticPrimitiveReport report;
   report.mesh = int(m);
   report.primitive = int(p);
@@ -365,6 +428,7 @@ std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, 
   }
   json& prim = doc.json["meshes"][m]["primitives"][p];
   attach_draco(doc, refs, prim, draco, attributes, indices.size(), V);
+  *mesh_quantization |= mesh_quantized;
   return report;
 }
 
@@ -430,6 +494,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
   // How many places use each accessor, so that a shared one is copied before it is changed.
   const std::vector<size_t> reference_counts = gltf::accessor_reference_counts(doc.json);
   std::vector<int> refs(reference_counts.begin(), reference_counts.end());
+  bool mesh_quantization = false;  // a TANGENT became normalized shorts (quantize_for_draco)
 
   for (const gltf::SequencePrimitive& sp : sequences) {
     const json& prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
@@ -445,7 +510,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
               where + ".targets[" + std::to_string(t) + "].POSITION: not a VEC3 delta of the base's vertices");
     }
     PrimitiveReport report;
-    encode_primitive(input, doc, refs, sp, options, report);
+    encode_primitive(input, doc, refs, sp, options, report, &mesh_quantization);
     result.primitives.push_back(report);
   }
 
@@ -478,7 +543,8 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
             }
           b = d > 0 ? std::sqrt(d) / std::ldexp(1.0, options.codec.bits) / 2 : 1e-6;
         }
-        if (auto report = encode_static(input, doc, refs, m, p, b)) result.static_primitives.push_back(*report);
+        if (auto report = encode_static(input, doc, refs, m, p, b, &mesh_quantization))
+          result.static_primitives.push_back(*report);
       }
     }
   }
@@ -523,6 +589,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
   if (options.meshopt) result.compact = gltf::compact_document(doc, options.compact);
   if (!result.primitives.empty()) detail::declare_required(doc.json, kExtensionName);
   if (!result.primitives.empty() || !result.static_primitives.empty()) detail::declare_required(doc.json, kDracoName);
+  if (mesh_quantization) detail::declare_required(doc.json, "KHR_mesh_quantization");
   return result;
 }
 

@@ -264,7 +264,10 @@ void expect_same_apart_from_geometry(json a, json b) {
         for (const char* k : {"uri", "bufferView", "mimeType"}) im.erase(k);
     if (j->contains("animations"))
       for (json& an : (*j)["animations"])
-        for (json& s : an["samplers"]) s.erase("output");  // a copy when the accessor was shared
+        for (json& s : an["samplers"]) {
+          s.erase("output");  // a copy when the accessor was shared, quantized keyframes
+          if (s.value("interpolation", "LINEAR") == "LINEAR") s.erase("interpolation");  // the default
+        }
   }
   EXPECT_EQ(a.dump(1), b.dump(1));
 }
@@ -304,6 +307,9 @@ void khronos_sample(const std::string& name, size_t min_primitives) {
       bool quantized = it.key() == "NORMAL" || it.key().rfind("TEXCOORD_", 0) == 0 || it.key().rfind("COLOR_", 0) == 0;
       double lo = *std::min_element(a.begin(), a.end()), hi = *std::max_element(a.begin(), a.end());
       double tolerance = quantized ? 2e-3 * (1 + hi - lo) : 0;
+      // Skin weights and tangents become normalized shorts (as KHR_mesh_quantization and gltfpack have them).
+      if (it.key() == "WEIGHTS_0") tolerance = 2.0 / 65535;
+      if (it.key() == "TANGENT") tolerance = 1.0 / 32767;
       for (size_t i = 0; i < a.size(); ++i) ASSERT_LE(std::fabs(double(a[i]) - double(b[i])), tolerance) << "value " << i;
     }
   }

@@ -16,6 +16,7 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { StrataPlugin, decodeInWorker } from '../strata-gltf-plugin.js';
 import { decodeStream } from '../strata-decoder.js';
@@ -177,6 +178,7 @@ async function loadGlb(buffer, name) {
   const loader = new GLTFLoader();
   const draco = new DRACOLoader().setDecoderPath('/node_modules/three/examples/jsm/libs/draco/gltf/');
   loader.setDRACOLoader(draco);
+  loader.setMeshoptDecoder(MeshoptDecoder);  // strata encode compresses keyframes and skins this way
   let plugin = null;
   loader.register((parser) => (plugin = new StrataPlugin(parser, { maxLayer, worker, keepFrames: true })));
   const gltf = await loader.parseAsync(buffer, '');
