@@ -146,8 +146,9 @@ int quantization_bits(const std::string& name) {
 // Skin weights and tangents as KHR_mesh_quantization and gltfpack store them, so that Draco (which
 // codes integer attributes exactly and quantizes only NORMAL, TEX_COORD and COLOR floats) codes
 // them compactly: float WEIGHTS_0 (the only weight set) as normalized unsigned shorts whose sum
-// per vertex stays exactly 65535, float TANGENT as normalized shorts (w stays exactly +-1).
-// Changes each value by at most 1/65535 (weights) and 1/32767 (tangents). Returns whether
+// per vertex stays exactly 65535 (a weight above 0 stays above 0), float TANGENT as normalized shorts (w stays exactly +-1).
+// Changes each value by at most 1/65535 (tangents: 1/32767), the largest weight of a vertex by
+// what makes the sum exact too (the input's sums are within 2^-12 of 1, else left as they are). Returns whether
 // KHR_mesh_quantization is needed (the tangent; weights as unsigned shorts are core glTF).
 bool quantize_for_draco(detail::DracoAttribute& a, bool several_weight_sets) {
   if (a.component_type != 5126) return false;
@@ -168,11 +169,12 @@ bool quantize_for_draco(detail::DracoAttribute& a, bool several_weight_sets) {
         if (!(w >= 0 && w <= 1)) return false;
         sum += w;
       }
-      if (!(sum > 0.99 && sum < 1.01)) return false;  // not normalized: left exact
+      if (!(std::abs(sum - 1) <= 0x1p-12)) return false;  // not normalized: left exact
       long q[4], total = 0;
       size_t big = 0;
       for (size_t c = 0; c < n; ++c) {
-        q[c] = std::lround(f[v * n + c] / sum * 65535.0);
+        // A weight above 0 stays above 0: its joint is still used (the validator warns otherwise).
+        q[c] = f[v * n + c] > 0 ? std::max(1l, std::lround(f[v * n + c] * 65535.0)) : 0;
         total += q[c];
         if (q[c] > q[big]) big = c;
       }
@@ -243,8 +245,12 @@ void attach_draco(gltf::Document& doc, std::vector<int>& refs, json& prim, const
     prim["attributes"][attributes[i].name] = acc;
     json& accessor = doc.json["accessors"][size_t(acc)];
     detail::strip_data(accessor);
-    accessor["componentType"] = attributes[i].component_type;  // quantize_for_draco may have changed it
-    if (attributes[i].normalized) accessor["normalized"] = true;
+    if (accessor.value("componentType", 0) != attributes[i].component_type) {  // quantize_for_draco changed it
+      accessor["componentType"] = attributes[i].component_type;
+      accessor["normalized"] = true;
+      accessor.erase("min");  // optional here, and given as floats
+      accessor.erase("max");
+    }
     ext["attributes"][attributes[i].name] = draco.unique_ids[i];
   }
   if (prim.contains("indices")) {

@@ -308,7 +308,7 @@ void khronos_sample(const std::string& name, size_t min_primitives) {
       double lo = *std::min_element(a.begin(), a.end()), hi = *std::max_element(a.begin(), a.end());
       double tolerance = quantized ? 2e-3 * (1 + hi - lo) : 0;
       // Skin weights and tangents become normalized shorts (as KHR_mesh_quantization and gltfpack have them).
-      if (it.key() == "WEIGHTS_0") tolerance = 2.0 / 65535;
+      if (it.key() == "WEIGHTS_0") tolerance = 0x1p-12;  // the largest takes the rounding, sums exact
       if (it.key() == "TANGENT") tolerance = 1.0 / 32767;
       for (size_t i = 0; i < a.size(); ++i) ASSERT_LE(std::fabs(double(a[i]) - double(b[i])), tolerance) << "value " << i;
     }

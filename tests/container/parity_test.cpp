@@ -24,6 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::ContainerCli;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -127,6 +128,7 @@ TEST(Parity, SkeletalClipsAndSkinsComeOutMeshoptCompressed) {
     for (const json& channel : anim["channels"]) {
       const json& sampler = anim["samplers"][channel["sampler"].get<size_t>()];
       const std::string path = channel["target"]["path"];
+      if (path == "weights") continue;  // the morph animation's one-hot weights: sparse, no bufferView
       ASSERT_TRUE(view_of(sampler["input"]).contains("extensions")) << path << " input";
       ASSERT_TRUE(view_of(sampler["output"]).contains("extensions")) << path << " output";
       const json ext = ext_of(sampler["output"]);
@@ -140,14 +142,15 @@ TEST(Parity, SkeletalClipsAndSkinsComeOutMeshoptCompressed) {
   EXPECT_EQ(stored["buffers"][1]["extensions"]["EXT_meshopt_compression"]["fallback"], true);
   const json required = stored["extensionsRequired"];
   EXPECT_NE(std::find(required.begin(), required.end(), "EXT_meshopt_compression"), required.end());
-  // Both clips had their own copy of the same times: one accessor now.
-  EXPECT_EQ(encoded.compact.shared_inputs, 8u);
+  // Each joint of each clip had its own copy of the same times: one accessor now, so 15 of the 18
+  // samplers point elsewhere.
+  EXPECT_EQ(encoded.compact.shared_inputs, 15u);
   EXPECT_EQ(encoded.compact.quantized_outputs, 18u);
   EXPECT_LT(fs::file_size(dir + "/out.glb"), fs::file_size(dir + "/raw.glb") * 6 / 10);
 
   // Read back (meshopt decoded): times and matrices exact, keyframes within the stated errors.
   gltf::Document back = gltf::read_document(dir + "/out.glb");
-  const json& anim = back.json["animations"][0];
+  const json& anim = back.json["animations"][1];  // clip 0 (animation 0 is the morph weights)
   EXPECT_EQ(gltf::read_accessor_floats(back, anim["samplers"][0]["input"].get<int>()), s.times);
   const std::vector<float> ibm = gltf::read_accessor_floats(back, back.json["skins"][0]["inverseBindMatrices"].get<int>());
   EXPECT_EQ(ibm, gltf::read_accessor_floats(s.doc, s.doc.json["skins"][0]["inverseBindMatrices"].get<int>()));
@@ -227,7 +230,7 @@ TEST(Parity, BlendShapeFileIsNotLargerThanGltfpack) {
 // default encode is at most gltfpack -cc's size plus the slack. Files still over it are listed
 // with the reason, and the test fails once one of them comes within the bound (so the list is
 // kept honest).
-TEST_F(test::ContainerCli, GltfSamplesAndSequencesAreNotLargerThanGltfpack) {
+TEST_F(ContainerCli, GltfSamplesAndSequencesAreNotLargerThanGltfpack) {
   const std::map<std::string, std::string> still_over = {
       {"AnimatedMorphSphere", "1876 vertices at 481 positions: the copy table and the welded coding (issue 15, split vertices)"},
       {"RobotExpressive", "stream copy table (split vertices) and JSON"},

@@ -99,6 +99,11 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                                  {"draco_coding", p.edgebreaker ? "edgebreaker+vertex map" : "sequential"},
                                  {"header_bytes", p.header_bytes},
                                  {"layer_bytes", p.layer_bytes}, {"search_steps", p.search_steps}});
+    const gltf::CompactReport& c = r.compact;
+    j["meshopt"] = {{"quantized_outputs", c.quantized_outputs}, {"shared_inputs", c.shared_inputs},
+                    {"buffer_views", c.gathered_views}, {"rotation_error", c.rotation_error},
+                    {"translation_error", c.translation_error}, {"scale_error", c.scale_error},
+                    {"weight_error", c.weight_error}};
     j["static"] = nlohmann::json::array();
     for (const auto& p : r.static_primitives)
       j["static"].push_back({{"mesh", p.mesh}, {"primitive", p.primitive}, {"position_bits", p.position_bits},
@@ -116,6 +121,12 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                 << ")" << (p.search_steps ? ", " + std::to_string(p.search_steps) + " search runs" : std::string())
                 << "\n";
     }
+    const gltf::CompactReport& c = r.compact;
+    if (c.gathered_views > 0)
+      std::cout << "  EXT_meshopt_compression: " << c.gathered_views << " bufferViews, " << c.quantized_outputs
+                << " keyframe outputs quantized (largest change: rotation " << c.rotation_error << ", translation "
+                << c.translation_error << ", scale " << c.scale_error << ", weight " << c.weight_error << "), "
+                << c.shared_inputs << " sampler inputs shared\n";
     for (const auto& p : r.static_primitives)
       std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": static, Draco POSITION " << p.position_bits
                 << " bits, max error " << p.max_abs << " (bound " << p.error_bound << ")\n";
