@@ -108,7 +108,8 @@ struct Validation {
   bool ran = false;
   std::map<std::string, int> errors;  // code -> how many
   // UNUSED_OBJECT issues, less the bufferViews of primitive extensions: the validator does not
-  // read KHR_draco_mesh_compression or STRATA_morph_compression, so it cannot see those used.
+  // read KHR_draco_mesh_compression or STRATA_morph_compression, so it cannot see those used;
+  // nor does it count a buffer that only EXT_meshopt_compression bufferViews read as used.
   int unused = 0;
   std::string log;
 };
@@ -124,6 +125,9 @@ std::set<std::string> extension_buffer_views(const std::string& file) {
           const json& v = ext[key];
           for (const json& i : v.is_array() ? v : json::array({v})) views.insert("/bufferViews/" + i.dump());
         }
+  for (const json& view : root.value("bufferViews", json::array()))
+    if (view.contains("extensions") && view["extensions"].contains("EXT_meshopt_compression"))
+      views.insert("/buffers/" + view["extensions"]["EXT_meshopt_compression"].value("buffer", json(0)).dump());
   return views;
 }
 
