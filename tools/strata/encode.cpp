@@ -30,6 +30,7 @@ struct EncodeArgs {
   bool sequential = false;
   bool dense_weights = false;
   std::string normals = "auto";  // --normals keep|regenerate|auto
+  bool no_meshopt = false;
   bool verbose = false;
   bool json = false;
   uint64_t max_memory_mib = 0;  // --max-memory
@@ -91,6 +92,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   o.normals = a.normals == "keep" ? container::NormalsMode::kKeep
               : a.normals == "regenerate" ? container::NormalsMode::kRegenerate
                                           : container::NormalsMode::kAuto;
+  o.meshopt = !a.no_meshopt;
   if (a.verbose || isatty(2)) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
   container::EncodeResult r = container::encode_document(doc, o);
   const std::vector<WrittenFile> written = gltf::write_document(r.document, a.output, container::write_options());
@@ -143,6 +145,11 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                                  {"header_bytes", p.header_bytes},
                                  {"layer_bytes", p.layer_bytes}, {"search_steps", p.search_steps},
                                  {"normals", normals_json(p.normals)}});
+    const gltf::CompactReport& c = r.compact;
+    j["meshopt"] = {{"quantized_outputs", c.quantized_outputs}, {"shared_inputs", c.shared_inputs},
+                    {"buffer_views", c.gathered_views}, {"rotation_error", c.rotation_error},
+                    {"translation_error", c.translation_error}, {"scale_error", c.scale_error},
+                    {"weight_error", c.weight_error}};
     j["static"] = nlohmann::json::array();
     for (const auto& p : r.static_primitives)
       j["static"].push_back({{"mesh", p.mesh}, {"primitive", p.primitive}, {"position_bits", p.position_bits},
@@ -160,6 +167,12 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                 << ")" << (p.search_steps ? ", " + std::to_string(p.search_steps) + " search runs" : std::string())
                 << "\n    " << normals_line(p.normals) << "\n";
     }
+    const gltf::CompactReport& c = r.compact;
+    if (c.gathered_views > 0)
+      std::cout << "  EXT_meshopt_compression: " << c.gathered_views << " bufferViews, " << c.quantized_outputs
+                << " keyframe outputs quantized (largest change: rotation " << c.rotation_error << ", translation "
+                << c.translation_error << ", scale " << c.scale_error << ", weight " << c.weight_error << "), "
+                << c.shared_inputs << " sampler inputs shared\n";
     for (const auto& p : r.static_primitives)
       std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": static, Draco POSITION " << p.position_bits
                 << " bits, max error " << p.max_abs << " (bound " << p.error_bound << ")\n";
@@ -193,6 +206,9 @@ void add_encode_command(CLI::App& app) {
                       fixed(container::kRegenerateToleranceDegrees, 1) + " degree (TANGENT targets are always kept)")
       ->check(CLI::IsMember({"keep", "regenerate", "auto"}))
       ->default_val("auto");
+  cmd->add_flag("--no-meshopt", args->no_meshopt,
+                "leave animations, skins and data outside Draco as they are (default: keyframes quantized as gltfpack -cc "
+                "does, rotations on a 12-bit grid, translation/scale 16-bit mantissa, weights 16-bit; all of it EXT_meshopt_compression)");
   cmd->add_flag("-v,--verbose", args->verbose, "progress and per-primitive details");
   cmd->add_flag("--json", args->json, "print the summary as one JSON object");
   add_max_memory_option(*cmd, args->max_memory_mib, "the frames and the encoder's copies of them");
