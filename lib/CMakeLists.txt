@@ -69,8 +69,8 @@ strata_part(strata_metrics metrics REST)
 strata_part(strata_synth synth REST)
 strata_part(strata_codec_encoder codec REST FILES encoder.cpp)
 strata_part(strata_io io REST)
-strata_part(strata_gltf_writer gltf REST FILES make.cpp nodes.cpp prune.cpp replace.cpp stored.cpp write.cpp
-  LINK ${json} draco::draco)
+strata_part(strata_gltf_writer gltf REST FILES compact.cpp make.cpp nodes.cpp prune.cpp replace.cpp stored.cpp write.cpp
+  LINK ${json} draco::draco meshoptimizer::meshoptimizer)
 strata_part(strata_container_coder container REST FILES decode.cpp draco_mesh.cpp encode.cpp normal_targets.cpp
   LINK ${json} draco::draco meshoptimizer::meshoptimizer)
 
