@@ -423,9 +423,10 @@ Status File::compute_normals(size_t index, uint32_t max_layer, const float* posi
 }
 
 Status File::decode_target(size_t index, uint32_t frame, uint32_t max_layer, const std::string& name, float* out) const {
-  if (!impl_ || index >= impl_->prims.size() || !out) return Status::failure("no such primitive");
+  if (!impl_ || index >= impl_->prims.size() || !out) return Status::failure("no such primitive", ErrorCode::invalid_argument);
   const Impl::Prim& p = impl_->prims[index];
-  if (frame >= p.header.frame_count) return Status::failure("frame " + std::to_string(frame) + " is out of range");
+  if (frame >= p.header.frame_count)
+    return Status::failure("frame " + std::to_string(frame) + " is out of range", ErrorCode::invalid_argument);
   return guarded([&] {
     const uint32_t l = clamp_layer(p, max_layer);
     const std::vector<uint32_t> kept = kept_vertices(p, l);

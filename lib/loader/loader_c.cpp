@@ -176,7 +176,7 @@ int strata_compute_normals(const strata_file* file, size_t index, uint32_t max_l
 
 int strata_decode_target(const strata_file* file, size_t index, uint32_t frame, uint32_t max_layer, const char* name,
                          float* out, char* error, size_t error_size) {
-  if (!file || !name) return fail("no file or name", error, error_size);
+  if (!file || !name) return invalid("no file or name", error, error_size);
   return report(file->file.decode_target(index, frame, max_layer, name, out), error, error_size);
 }
 
