@@ -267,9 +267,12 @@ size_t gather(Document& doc, const std::vector<std::string>& roles) {
     if (info.components > 4 && comp < 4) continue;  // small-component matrices have column padding
     const size_t elem = comp * size_t(info.components);
     const bool vertex = roles[i] == "attribute" || roles[i] == "target" || roles[i] == "instancing";
-    if (vertex && elem % 4 != 0) continue;  // a shared vertex view needs a byteStride of 4n
-    Group& g = groups[{roles[i], elem}];
-    g.stride = elem % 4 == 0 && elem <= 256 ? elem : 4;
+    // A vertex view's byteStride is a multiple of 4: smaller elements (int8 NORMAL/TANGENT targets,
+    // 3 bytes) are padded to it, as gltfpack stores them.
+    const size_t slot = vertex ? (elem + 3) / 4 * 4 : elem;
+    if (slot > 252) continue;  // beyond the largest byteStride
+    Group& g = groups[{roles[i], slot}];
+    g.stride = slot % 4 == 0 ? slot : 4;
     g.vertex = vertex;
     g.target = vertex ? 34962 : roles[i] == "index" ? 34963 : 0;
     if (roles[i] == "output:rotation" && info.component_type == 5122 && info.components == 4) g.filter = "QUATERNION";
@@ -277,8 +280,15 @@ size_t gather(Document& doc, const std::vector<std::string>& roles) {
       g.filter = "EXPONENTIAL";
     g.bytes.resize((g.bytes.size() + g.stride - 1) / g.stride * g.stride, 0);
     g.members.emplace_back(i, g.bytes.size());
-    std::vector<uint8_t> data = element_bytes(doc, a, info.count, elem);
-    g.bytes.insert(g.bytes.end(), data.begin(), data.end());
+    const std::vector<uint8_t> data = element_bytes(doc, a, info.count, elem);
+    if (slot == elem) {
+      g.bytes.insert(g.bytes.end(), data.begin(), data.end());
+    } else {
+      for (size_t e = 0; e < info.count; ++e) {
+        g.bytes.insert(g.bytes.end(), data.begin() + std::ptrdiff_t(e * elem), data.begin() + std::ptrdiff_t((e + 1) * elem));
+        g.bytes.resize(g.bytes.size() + slot - elem, 0);
+      }
+    }
   }
   size_t made = 0;
   for (auto& [key, g] : groups) {
