@@ -58,6 +58,7 @@ struct PrimitiveReport {
   int mesh = -1;
   int primitive = -1;
   uint32_t vertices = 0;
+  uint32_t points = 0;       // distinct trajectories the stream codes (vertices when none is welded)
   uint32_t frames = 0;
   uint32_t layers = 0;
   double step = 0;           // the stream's grid step (header.step)
@@ -68,6 +69,7 @@ struct PrimitiveReport {
   uint64_t draco_sequential_bytes = 0;  // what sequential coding needed (0: it failed)
   bool edgebreaker = false;  // edgebreaker + vertex map (else sequential)
   uint64_t header_bytes = 0;
+  uint64_t weld_map_bytes = 0;  // the weldMap bufferView (0: no vertex welded)
   std::vector<uint64_t> layer_bytes;
   int search_steps = 0;      // encoder runs of the target_kg search (0 without it)
 };
@@ -140,6 +142,8 @@ struct CompressedInfo {
   StreamHeader header;
   uint64_t header_bytes = 0;
   std::vector<uint64_t> layer_bytes;
+  uint64_t weld_map_bytes = 0;  // 0: no weldMap (every glTF vertex is a point of the stream)
+  uint64_t vertex_count = 0;    // glTF vertices (the header's vertex count is the stream's points)
 };
 // Every compressed primitive, each extension checked (parse_extension). Throws Error when the
 // streams (header and layer bufferViews) of two primitives share bytes: each stream belongs to one

@@ -69,17 +69,21 @@ uint32_t layers_to_decode(const StreamHeader& h, const DecodeOptions& options) {
   return options.max_layer == 0 ? h.layer_count : std::min(options.max_layer, h.layer_count);
 }
 
-PrimitiveMemory primitive_memory(const StreamHeader& h, const json& prim, const DecodeOptions& options) {
+// `vertex_count`: the glTF vertices (the POSITION count), which differ from the stream's points
+// (the header's count) only when the primitive has a weld map.
+PrimitiveMemory primitive_memory(const StreamHeader& h, uint64_t vertex_count, const json& prim, const DecodeOptions& options) {
   const uint32_t max_layer = layers_to_decode(h, options);
+  const bool welded = vertex_count != h.vertex_count;
   uint64_t kept_vertices = 0;
   for (uint32_t l = 0; l < max_layer; ++l) kept_vertices += h.layer_vertex_counts[l];
-  const uint64_t frame_bytes = uint64_t(h.frame_count) * h.vertex_count * 3 * sizeof(float);
+  if (welded) kept_vertices = vertex_count;  // the glTF vertices of those points: at most all
+  const uint64_t point_bytes = uint64_t(h.frame_count) * h.vertex_count * 3 * sizeof(float);
   const uint64_t kept_bytes = uint64_t(h.frame_count) * kept_vertices * 3 * sizeof(float);
   const json* attributes = gltf::detail::member(prim, "attributes");
   const bool normals = options.normals && attributes && gltf::detail::member(*attributes, "NORMAL");
   PrimitiveMemory memory;
   memory.kept = kept_bytes * (normals ? 2 : 1);
-  memory.working = frame_bytes + (max_layer < h.layer_count ? kept_bytes : 0) + memory.kept;
+  memory.working = point_bytes + (max_layer < h.layer_count || welded ? kept_bytes : 0) + memory.kept;
   return memory;
 }
 
@@ -90,16 +94,14 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
   std::string ew = where + ".extensions." + kExtensionName;
   detail::ParsedExtension ext = detail::parse_extension(doc, prim["extensions"][kExtensionName], ew);
   const StreamHeader& h = ext.header;
-  const uint32_t V = h.vertex_count;
   const size_t F = h.frame_count;
   const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
 
-  const json* attributes = gltf::detail::member(prim, "attributes");
-  require(attributes && attributes->is_object(), where + ": has no attributes");
-  int position = int(gltf::detail::get_index(*attributes, "POSITION", accessors, where + ".attributes"));
-  gltf::AccessorInfo pinfo = gltf::accessor_info(doc, position);
-  require(pinfo.count == V && pinfo.components == 3, where + ": POSITION has " + std::to_string(pinfo.count) +
-                                                         " elements, the stream " + std::to_string(V) + " vertices");
+  const auto [position, position_count] = detail::position_accessor(doc, prim, where);
+  // glTF vertex v shows the stream's point weld.point_of_vertex[v] (spec: "Welded vertices").
+  const detail::Weld weld = detail::primitive_weld(ext, position_count, ew);
+  const uint32_t V = weld.vertex_count;  // glTF vertices
+  const uint32_t W = weld.point_count;   // stream points
   require(prim.contains("targets") && prim["targets"].is_array() && prim["targets"].size() + 1 == F,
           where + ": " + std::to_string(prim.contains("targets") ? prim["targets"].size() : 0) +
               " morph targets, the stream has " + std::to_string(F) + " frames (one target per frame after the first)");
@@ -113,7 +115,8 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
 
   DecomposeOptions dopt;
   dopt.layer_count = int(h.layer_count);
-  Layers layers = decompose(indices.data(), indices.size(), V, dopt);
+  const std::vector<uint32_t> point_triangles = detail::point_indices(weld, indices);
+  Layers layers = decompose(point_triangles.data(), point_triangles.size(), W, dopt);
   try {
     check_layers_match(h, layers);
   } catch (const Error& e) {
@@ -122,16 +125,16 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
   const uint32_t max_layer = layers_to_decode(h, options);
 
   // All frames, streamed one at a time into the frame-major array the targets are cut from.
-  std::vector<float> frames(F * size_t(V) * 3);
+  std::vector<float> frames(F * size_t(W) * 3);
   {
     SequenceDecoder decoder(h, ext.chunks, layers, max_layer, decoder_memory);
-    std::vector<float> frame(size_t(V) * 3);
+    std::vector<float> frame(size_t(W) * 3);
     uint32_t index = 0;
     size_t decoded = 0;
     try {
       while (decoder.next(frame.data(), &index)) {
         require(index < F, "frame index out of range");
-        std::copy(frame.begin(), frame.end(), frames.begin() + std::ptrdiff_t(size_t(index) * V * 3));
+        std::copy(frame.begin(), frame.end(), frames.begin() + std::ptrdiff_t(size_t(index) * W * 3));
         ++decoded;
       }
     } catch (const Error& e) {
@@ -140,26 +143,21 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
     require(decoded == F, ew + ": decoded " + std::to_string(decoded) + " of " + std::to_string(F) + " frames");
   }
 
-  // The vertices and triangles that remain.
+  // The vertices and triangles that remain: the glTF vertices of the decoded points, and the LOD
+  // triangles with each point drawn as its first glTF vertex.
   std::vector<uint32_t> kept;  // new vertex -> old vertex
   std::vector<uint32_t> tri = indices;
   uint32_t KV = V;
   if (max_layer < h.layer_count) {
     std::vector<uint32_t> renumber(V, 0xffffffffu);
     for (uint32_t v = 0; v < V; ++v)
-      if (layers.layer_of_vertex[v] <= max_layer) {
+      if (layers.layer_of_vertex[weld.point_of_vertex[v]] <= max_layer) {
         renumber[v] = uint32_t(kept.size());
         kept.push_back(v);
       }
     tri = layers.lod_indices[max_layer - 1];
-    for (uint32_t& i : tri) i = renumber[i];
+    for (uint32_t& i : tri) i = renumber[weld.vertex_of_point[i]];
     KV = uint32_t(kept.size());
-    std::vector<float> compact(F * size_t(KV) * 3);
-    for (size_t f = 0; f < F; ++f)
-      for (uint32_t i = 0; i < KV; ++i)
-        for (size_t k = 0; k < 3; ++k)
-          compact[(f * KV + i) * 3 + k] = frames[(f * V + kept[i]) * 3 + k];
-    frames.swap(compact);
     require(!tri.empty(), ew + ": layer " + std::to_string(max_layer) + " has no triangles");
     const int acc = index_accessor;
     json& ia = doc.json["accessors"][size_t(acc)];
@@ -178,6 +176,11 @@ void decode_primitive(gltf::Document& doc, size_t m, size_t p, const DecodeOptio
       for (auto it = t.begin(); it != t.end(); ++it)
         if (it.key() != "POSITION" && it.key() != "NORMAL" && it.key() != "TANGENT")
           subset_accessor(doc, int(gltf::detail::index_value(*it, accessors, where + ".targets." + it.key())), kept);
+  }
+  if (!kept.empty() || !weld.identity()) {
+    std::vector<uint32_t> point_of_output(KV);
+    for (uint32_t i = 0; i < KV; ++i) point_of_output[i] = weld.point_of_vertex[kept.empty() ? i : kept[i]];
+    frames = detail::gather_positions(frames, W, F, point_of_output);
   }
   const size_t per_frame = size_t(KV) * 3;
 
@@ -224,7 +227,7 @@ gltf::Document decode_document(gltf::Document doc, const DecodeOptions& options)
   uint64_t working = 0;
   for (const CompressedInfo& c : compressed) {
     const json& prim = doc.json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.primitive)];
-    const PrimitiveMemory memory = primitive_memory(c.header, prim, options);
+    const PrimitiveMemory memory = primitive_memory(c.header, c.vertex_count, prim, options);
     budget.take(memory.kept, "decoded frames and their morph targets");
     working = std::max(working, memory.working);
   }

@@ -29,14 +29,18 @@ using gltf::detail::member;
 
 namespace {
 
-// What a glTF viewer shows for frame k: the base (frame 0) plus the delta target, in float.
-std::vector<float> viewer_frames(const std::vector<float>& decoded, size_t values_per_frame, size_t frames) {
-  std::vector<float> out(decoded);
-  for (size_t k = 1; k < frames; ++k)
-    for (size_t i = 0; i < values_per_frame; ++i) {
-      float delta = detail::target_delta(decoded[i], decoded[k * values_per_frame + i]);
-      out[k * values_per_frame + i] = decoded[i] + delta;
-    }
+// What a glTF viewer shows of every glTF vertex for frame k: the base (frame 0) plus the delta
+// target, in float, of the vertex's point.
+std::vector<float> viewer_frames(const std::vector<float>& decoded, const detail::Weld& weld, size_t frames) {
+  const size_t points = size_t(weld.point_count) * 3;
+  std::vector<float> out(frames * weld.vertex_count * 3);
+  for (size_t k = 0; k < frames; ++k)
+    for (uint32_t v = 0; v < weld.vertex_count; ++v)
+      for (size_t c = 0; c < 3; ++c) {
+        const size_t i = size_t(weld.point_of_vertex[v]) * 3 + c;
+        const float base = decoded[i];
+        out[(k * weld.vertex_count + v) * 3 + c] = base + detail::target_delta(base, decoded[k * points + i]);
+      }
   return out;
 }
 
@@ -47,15 +51,22 @@ struct Encoded {
   ErrorMetrics metrics;        // of what a viewer shows (base + delta) against the original
 };
 
-Encoded run_codec(const MeshSequence& s, const Layers& layers, const EncodeOptions& o) {
+// What a primitive's stream codes: the sequence of its points (the glTF vertices themselves
+// when nothing is welded), and how the glTF vertices the error is measured on map to them.
+struct CodedSequence {
+  const MeshSequence& points;
+  const MeshSequence& original;  // glTF vertices
+  const detail::Weld& weld;
+};
+
+Encoded run_codec(const CodedSequence& s, const Layers& layers, const EncodeOptions& o) {
   Encoded e;
   e.options = o;
-  e.stream = encode_sequence(s, layers, o);
+  e.stream = encode_sequence(s.points, layers, o);
   // Our own stream of a sequence already in memory: no cap beyond the machine's.
   e.decoded = decode_sequence(e.stream, layers, e.stream.header.layer_count, std::numeric_limits<uint64_t>::max());
-  size_t per_frame = size_t(s.vertex_count) * 3;
-  std::vector<float> shown = viewer_frames(e.decoded, per_frame, s.frame_count());
-  e.metrics = compare_positions(s.positions.data(), shown.data(), s.vertex_count, s.frame_count());
+  std::vector<float> shown = viewer_frames(e.decoded, s.weld, s.original.frame_count());
+  e.metrics = compare_positions(s.original.positions.data(), shown.data(), s.original.vertex_count, s.original.frame_count());
   return e;
 }
 
@@ -75,10 +86,10 @@ double frame0_diagonal(const MeshSequence& s) {
 
 // The coarsest step whose KG is at most `target`, by running the codec: a secant step on the
 // (nearly proportional) KG(step) curve, kept inside the bracket, then bisection.
-Encoded search_step(const MeshSequence& s, const Layers& layers, const ContainerOptions& options, const std::string& label,
+Encoded search_step(const CodedSequence& s, const Layers& layers, const ContainerOptions& options, const std::string& label,
                     int* runs) {
   const double target = options.target_kg;
-  double diag = frame0_diagonal(s);
+  double diag = frame0_diagonal(s.points);
   double d = diag > 0 ? diag / 4096.0 : 1e-3;
   double lo = 0, hi = std::numeric_limits<double>::infinity();
   Encoded best;
@@ -222,18 +233,23 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   const detail::DracoMesh& draco = choice.mesh;
   const std::vector<uint32_t>& indices = choice.indices;
 
-  MeshSequence s = original;
-  s.indices = indices;
-  Layers layers = decompose(indices.data(), indices.size(), V, options.layers);
+  // The stream codes every distinct position trajectory once (spec: "Welded vertices"): split
+  // copies of a seam or a triangle soup are one point, so layers and predictions see the surface.
+  const detail::Weld weld = detail::weld_trajectories(original);
+  const MeshSequence s = detail::weld_sequence(original, weld, indices);
+  const uint32_t W = weld.point_count;
+  Layers layers = decompose(s.indices.data(), s.indices.size(), W, options.layers);
   std::string label = "mesh " + std::to_string(sp.mesh) + " primitive " + std::to_string(sp.primitive);
   if (options.progress)
-    options.progress(label + ": " + std::to_string(V) + " vertices, " + std::to_string(F) + " frames, " +
-                     std::to_string(layers.layer_count) + " layers");
+    options.progress(label + ": " + std::to_string(V) + " vertices" +
+                     (weld.identity() ? std::string() : " (" + std::to_string(W) + " distinct trajectories)") + ", " +
+                     std::to_string(F) + " frames, " + std::to_string(layers.layer_count) + " layers");
+  const CodedSequence coded{s, original, weld};
   Encoded e;
   if (options.target_kg > 0) {
-    e = search_step(s, layers, options, label, &report.search_steps);
+    e = search_step(coded, layers, options, label, &report.search_steps);
   } else {
-    e = run_codec(s, layers, options.codec);
+    e = run_codec(coded, layers, options.codec);
   }
   const StreamHeader& h = e.stream.header;
 
@@ -246,7 +262,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   ext["header"] = gltf::add_buffer_view(doc, header.data(), header.size(), 0);
   ext["layers"] = json::array();
   for (const auto& c : e.stream.layer_chunks) ext["layers"].push_back(gltf::add_buffer_view(doc, c.data(), c.size(), 0));
-  ext["vertexCount"] = V;
+  ext["vertexCount"] = h.vertex_count;  // the stream's points
   ext["frameCount"] = F;
   ext["layerCount"] = h.layer_count;
   ext["step"] = h.step;
@@ -254,17 +270,23 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   ext["groupSize"] = h.group_size;
   ext["keyframeInterval"] = h.keyframe_interval;
   if (choice.edgebreaker) ext["dracoVertexMap"] = draco.vertex_map_id;
+  if (!weld.identity()) {
+    std::vector<uint8_t> map = detail::weld_map_bytes(weld);
+    ext["weldMap"] = gltf::add_buffer_view(doc, map.data(), map.size(), 0);
+    report.weld_map_bytes = map.size();
+  }
   prim["extensions"][kExtensionName] = ext;
 
-  // POSITION: no data; the decoder fills it with frame 0 of the stream. Exact min/max of that.
-  const size_t per_frame = size_t(V) * 3;
+  // POSITION: no data; the decoder fills it with frame 0 of the stream. Exact min/max of that
+  // (over the points: every point is some glTF vertex's position).
+  const size_t per_frame = size_t(W) * 3;
   int pos = own(doc, refs, prim["attributes"]["POSITION"], where + ".attributes.POSITION");
   prim["attributes"]["POSITION"] = pos;
   json& pa = doc.json["accessors"][size_t(pos)];
   detail::strip_data(pa);
   pa.erase("normalized");
   pa["componentType"] = 5126;
-  detail::float_min_max(e.decoded.data(), V, 3, &pa["min"], &pa["max"]);
+  detail::float_min_max(e.decoded.data(), W, 3, &pa["min"], &pa["max"]);
 
   // Targets: POSITION deltas without data (min/max exact), NORMAL and TANGENT dropped, any other
   // target attribute kept as it is.
@@ -282,7 +304,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
     detail::strip_data(ta);
     ta.erase("normalized");
     ta["componentType"] = 5126;
-    detail::float_min_max(delta.data(), V, 3, &ta["min"], &ta["max"]);
+    detail::float_min_max(delta.data(), W, 3, &ta["min"], &ta["max"]);
     targets.push_back(t);
   }
   prim["targets"] = targets;
@@ -290,6 +312,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   report.mesh = sp.mesh;
   report.primitive = sp.primitive;
   report.vertices = V;
+  report.points = W;
   report.frames = uint32_t(F);
   report.layers = h.layer_count;
   report.step = h.step;
@@ -409,7 +432,8 @@ bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vect
 
 EncodeOptions search_target_kg(const MeshSequence& sequence, const Layers& layers, const ContainerOptions& options,
                                const std::string& label, int* runs) {
-  return search_step(sequence, layers, options, label, runs).options;
+  const detail::Weld none = detail::identity_weld(sequence.vertex_count);
+  return search_step({sequence, sequence, none}, layers, options, label, runs).options;
 }
 
 EncodeResult encode_document(const gltf::Document& input, const ContainerOptions& options) {

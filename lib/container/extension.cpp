@@ -6,6 +6,7 @@
 #include "common/error.h"
 #include "container/container.h"
 #include "container/internal.h"
+#include "gltf/accessor.h"
 #include "gltf/json_util.h"
 
 namespace strata::container {
@@ -61,7 +62,34 @@ ParsedExtension parse_extension(const gltf::Document& doc, const json& ext, cons
     require(m.is_number_integer() && m.get<int64_t>() >= 0, where + ".dracoVertexMap: must be a Draco attribute id");
     p.vertex_map = true;
   }
+  if (ext.contains("weldMap")) {
+    auto [map, length] = view_bytes(doc, ext["weldMap"], where + ".weldMap");
+    p.weld_map = ChunkView{map, length};
+  }
   return p;
+}
+
+// The POSITION accessor of a primitive and its glTF vertex count.
+std::pair<int, uint64_t> position_accessor(const gltf::Document& doc, const json& prim, const std::string& where) {
+  const json* attributes = gltf::detail::member(prim, "attributes");
+  require(attributes && attributes->is_object(), where + ": has no attributes");
+  const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
+  const int position = int(gltf::detail::get_index(*attributes, "POSITION", accessors, where + ".attributes"));
+  const gltf::AccessorInfo info = gltf::accessor_info(doc, position);
+  require(info.components == 3, where + ": POSITION is not VEC3");
+  return {position, info.count};
+}
+
+Weld primitive_weld(const ParsedExtension& p, uint64_t vertex_count, const std::string& where) {
+  if (!p.weld_map) {
+    require(vertex_count == p.header.vertex_count, where + ": POSITION has " + std::to_string(vertex_count) +
+                                                       " elements, the stream " + std::to_string(p.header.vertex_count) +
+                                                       " vertices (and there is no weldMap)");
+    return identity_weld(p.header.vertex_count);
+  }
+  require(vertex_count < 0xffffffffu, where + ": too many vertices");
+  return parse_weld_map(p.weld_map->data, p.weld_map->size, uint32_t(vertex_count), p.header.vertex_count,
+                        where + ".weldMap");
 }
 
 }  // namespace detail
@@ -78,7 +106,8 @@ bool is_compressed(const gltf::Document& document) {
 gltf::WriteOptions write_options() {
   gltf::WriteOptions o;
   o.buffer_view_paths = {"/meshes/*/primitives/*/extensions/STRATA_morph_compression/header",
-                         "/meshes/*/primitives/*/extensions/STRATA_morph_compression/layers"};
+                         "/meshes/*/primitives/*/extensions/STRATA_morph_compression/layers",
+                         "/meshes/*/primitives/*/extensions/STRATA_morph_compression/weldMap"};
   return o;
 }
 
@@ -125,12 +154,15 @@ std::vector<CompressedInfo> list_compressed(const gltf::Document& doc) {
       detail::ParsedExtension e = detail::parse_extension(doc, *extension, where);
       for (const ChunkView& v : e.chunks) ranges.push_back({uintptr_t(v.data), uintptr_t(v.data) + v.size, out.size()});
       ranges.push_back({uintptr_t(e.header_view.data), uintptr_t(e.header_view.data) + e.header_view.size, out.size()});
+      if (e.weld_map) ranges.push_back({uintptr_t(e.weld_map->data), uintptr_t(e.weld_map->data) + e.weld_map->size, out.size()});
       CompressedInfo info;
       info.mesh = int(m);
       info.primitive = int(p);
       info.header = e.header;
       info.header_bytes = e.header_size;
       info.layer_bytes = e.chunk_sizes;
+      info.weld_map_bytes = e.weld_map ? e.weld_map->size : 0;
+      info.vertex_count = e.weld_map ? detail::position_accessor(doc, prim, where).second : e.header.vertex_count;
       out.push_back(std::move(info));
     }
   }

@@ -4,11 +4,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "codec/codec.h"
 #include "codec/stream.h"
+#include "common/mesh_sequence.h"
 #include "gltf/document.h"
 
 namespace strata::container::detail {
@@ -96,6 +98,41 @@ void float_min_max(const float* data, size_t count, int components, json* min, j
 // The bytes of a bufferView of the document, checked against its buffer.
 std::pair<const uint8_t*, size_t> view_bytes(const gltf::Document& doc, const json& index, const std::string& where);
 
+// The points of a primitive (spec: "Welded vertices"): its glTF vertices whose positions are
+// bit-equal in every frame are one point of the stream. Points are numbered in the order of
+// their first (smallest) glTF vertex, so a primitive without such copies is its own weld.
+struct Weld {
+  uint32_t vertex_count = 0;              // glTF vertices V (the accessors' count)
+  uint32_t point_count = 0;               // stream points (the stream header's vertex count)
+  std::vector<uint32_t> point_of_vertex;  // V entries
+  std::vector<uint32_t> vertex_of_point;  // point_count entries: each point's first glTF vertex
+  bool identity() const { return point_count == vertex_count; }
+};
+
+// Every vertex its own point.
+Weld identity_weld(uint32_t vertex_count);
+
+// The encoder's weld: vertices with bit-equal positions in every frame of s merged.
+Weld weld_trajectories(const MeshSequence& s);
+
+// The weld map bufferView's bytes (spec: a bit per vertex marking copies, then the point of
+// each copy), and its parsing, which checks every value (a decoder's input).
+std::vector<uint8_t> weld_map_bytes(const Weld& w);
+Weld parse_weld_map(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t point_count,
+                    const std::string& where);
+
+// The sequence of the points: their first vertex's positions, over the triangles
+// `vertex_indices` (glTF numbering) renumbered to points.
+MeshSequence weld_sequence(const MeshSequence& s, const Weld& w, const std::vector<uint32_t>& vertex_indices);
+
+// A triangle list in glTF vertex numbering renumbered to points.
+std::vector<uint32_t> point_indices(const Weld& w, std::vector<uint32_t> vertex_indices);
+
+// frame_count frames of `count` positions (frame-major, 3 floats each) cut down to the positions
+// `chosen` lists, in its order (chosen may repeat an index).
+std::vector<float> gather_positions(const std::vector<float>& frames, uint32_t count, size_t frame_count,
+                                    const std::vector<uint32_t>& chosen);
+
 // The extension object of one primitive, checked against its bufferViews and the stream header.
 struct ParsedExtension {
   StreamHeader header;
@@ -104,8 +141,17 @@ struct ParsedExtension {
   std::vector<ChunkView> chunks;  // layer_count chunks, coarse to fine
   std::vector<uint64_t> chunk_sizes;
   bool vertex_map = false;  // edgebreaker Draco with dracoVertexMap (else sequential)
+  std::optional<ChunkView> weld_map;  // the weldMap bufferView's bytes, when present
 };
 ParsedExtension parse_extension(const gltf::Document& doc, const json& extension, const std::string& where);
+
+// The POSITION accessor of a primitive and its count (the glTF vertices).
+std::pair<int, uint64_t> position_accessor(const gltf::Document& doc, const json& prim, const std::string& where);
+
+// The weld of a parsed primitive whose accessors count `vertex_count` glTF vertices: its weldMap
+// parsed and checked against the stream header, or (without one) every vertex its own point,
+// which needs vertex_count to be the header's. Throws Error naming `where`.
+Weld primitive_weld(const ParsedExtension& p, uint64_t vertex_count, const std::string& where);
 
 // Adds name to extensionsUsed and extensionsRequired once.
 void declare_required(json& root, const char* name);

@@ -55,10 +55,11 @@ struct File::Impl {
     PrimitiveInfo info;
     StreamHeader header;
     std::vector<ChunkView> chunks;  // into doc.buffers
-    std::vector<uint32_t> indices;
-    Layers layers;
+    std::vector<uint32_t> indices;  // glTF vertex numbering
+    container::detail::Weld weld;   // glTF vertices -> the stream's points
+    Layers layers;                  // of the points
     std::vector<Attribute> attributes;
-    std::vector<float> frame0;  // all layers
+    std::vector<float> frame0;  // all layers, per glTF vertex
   };
   // decode_frame's streamed decoder of one primitive, kept between calls so that frames k, k+1,
   // ... cost one frame each: O(V * group size) memory per primitive.
@@ -80,7 +81,7 @@ struct FrameDecoder::State {
   const File::Impl::Prim* prim = nullptr;
   std::unique_ptr<SequenceDecoder> decoder;
   std::vector<uint32_t> kept;   // empty: all vertices
-  std::vector<float> frame;     // V * 3
+  std::vector<float> frame;     // points * 3
   bool deltas = false;
   uint32_t first = 0, last = 0;
   uint32_t vertex_count = 0;
@@ -146,25 +147,26 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
         container::detail::parse_extension(doc, prim["extensions"][container::kExtensionName], where);
     p.header = ext.header;
     p.chunks = ext.chunks;
-    const uint32_t V = p.header.vertex_count;
+    const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
+    const json* attributes = gltf::detail::member(prim, "attributes");
+    require(attributes && attributes->is_object(), where + ": has no attributes");
+    const size_t position = gltf::detail::get_index(*attributes, "POSITION", accessors, where + ".attributes");
+    p.weld = container::detail::primitive_weld(ext, gltf::accessor_info(doc, int(position)).count, where);
+    const uint32_t V = p.weld.vertex_count;  // glTF vertices (the stream codes p.weld.point_count points)
     require(!prim.contains("mode") || (prim["mode"].is_number_integer() && prim["mode"].get<int64_t>() == 4),
             where + ": must be a triangle list (mode 4)");
-    const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
     require(prim.contains("indices"), where + ": has no indices");
     p.indices = gltf::read_indices(doc, int(gltf::detail::get_index(prim, "indices", accessors, where)));
     require(p.indices.size() % 3 == 0, where + ": index count is not a multiple of 3");
     for (uint32_t i : p.indices) require(i < V, where + ": index out of range");
     require(prim.contains("targets") && prim["targets"].is_array() && prim["targets"].size() + 1 == p.header.frame_count,
             where + ": the number of morph targets does not match the stream's frames");
-    const json* attributes = gltf::detail::member(prim, "attributes");
-    require(attributes && attributes->is_object(), where + ": has no attributes");
-    const size_t position = gltf::detail::get_index(*attributes, "POSITION", accessors, where + ".attributes");
-    require(gltf::accessor_info(doc, int(position)).count == V, where + ": POSITION count does not match the stream's vertex count");
-    // Decomposition: a few tens of bytes per vertex and index; frame 0 and the seam groups.
-    take(uint64_t(V) * (64 + 12) + uint64_t(p.indices.size()) * 48, "connectivity and decomposition");
+    // Decomposition: a few tens of bytes per vertex and index; frame 0, the seam groups, the weld.
+    take(uint64_t(V) * (64 + 12 + 8) + uint64_t(p.indices.size()) * 48, "connectivity and decomposition");
     DecomposeOptions d;
     d.layer_count = int(p.header.layer_count);
-    p.layers = decompose(p.indices.data(), p.indices.size(), V, d);
+    const std::vector<uint32_t> point_triangles = container::detail::point_indices(p.weld, p.indices);
+    p.layers = decompose(point_triangles.data(), point_triangles.size(), p.weld.point_count, d);
     check_layers_match(p.header, p.layers);
     for (auto it = attributes->begin(); it != attributes->end(); ++it) {
       if (it.key() == "POSITION") continue;
@@ -188,7 +190,9 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     info.triangle_count = uint32_t(p.indices.size() / 3);
     info.frame_count = p.header.frame_count;
     info.layer_count = p.header.layer_count;
-    info.layer_vertex_counts = p.header.layer_vertex_counts;
+    // glTF vertices per layer (a point's copies are in its layer).
+    info.layer_vertex_counts.assign(p.header.layer_count, 0);
+    for (uint32_t v = 0; v < V; ++v) ++info.layer_vertex_counts[p.layers.layer_of_vertex[p.weld.point_of_vertex[v]] - 1];
     info.layer_bytes = c.layer_bytes;
     info.step = p.header.step;
     auto times = gltf::detail::animation_frame_times(doc, size_t(c.mesh), p.header.frame_count - 1);
@@ -199,38 +203,49 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
   // Frame 0 of every primitive (for normals' seam groups), now that the chunk views are final.
   for (File::Impl::Prim& p : impl.prims) {
     SequenceDecoder decoder(p.header, p.chunks, p.layers, p.header.layer_count, impl.max_memory);
-    p.frame0.resize(size_t(p.header.vertex_count) * 3);
+    std::vector<float> points(size_t(p.header.vertex_count) * 3);
     uint32_t index = 0;
-    require(decoder.next(p.frame0.data(), &index) && index == 0, "the stream does not start with frame 0");
+    require(decoder.next(points.data(), &index) && index == 0, "the stream does not start with frame 0");
+    p.frame0 = container::detail::gather_positions(points, p.weld.point_count, 1, p.weld.point_of_vertex);
   }
 }
 
+// The glTF vertices of layers 1..max_layer (those of their points); empty for all layers.
 std::vector<uint32_t> kept_vertices(const File::Impl::Prim& p, uint32_t max_layer) {
   std::vector<uint32_t> kept;
   if (max_layer >= p.header.layer_count) return kept;
-  for (uint32_t v = 0; v < p.header.vertex_count; ++v)
-    if (p.layers.layer_of_vertex[v] <= max_layer) kept.push_back(v);
+  for (uint32_t v = 0; v < p.weld.vertex_count; ++v)
+    if (p.layers.layer_of_vertex[p.weld.point_of_vertex[v]] <= max_layer) kept.push_back(v);
   return kept;
+}
+
+// The LOD triangles of layers 1..max_layer (< L) over the kept vertices: each point drawn as its
+// first glTF vertex, renumbered to its place in `kept`.
+std::vector<uint32_t> lod_triangles(const File::Impl::Prim& p, uint32_t max_layer, const std::vector<uint32_t>& kept) {
+  std::vector<uint32_t> renumber(p.weld.vertex_count, 0);
+  for (size_t i = 0; i < kept.size(); ++i) renumber[kept[i]] = uint32_t(i);
+  std::vector<uint32_t> tri = p.layers.lod_indices[max_layer - 1];
+  for (uint32_t& i : tri) i = renumber[p.weld.vertex_of_point[i]];
+  return tri;
 }
 
 uint32_t clamp_layer(const File::Impl::Prim& p, uint32_t max_layer) {
   return max_layer == 0 || max_layer > p.header.layer_count ? p.header.layer_count : max_layer;
 }
 
-// One decoded frame (all V vertices) to the caller's buffer: the kept vertices (all when empty),
-// as positions or as deltas to frame 0.
+// One decoded frame (all points) to the caller's buffer: the kept glTF vertices (all when empty),
+// each its point's position, as positions or as deltas to frame 0.
 void write_frame(const File::Impl::Prim& p, const std::vector<uint32_t>& kept, bool deltas, const std::vector<float>& frame,
                  float* out) {
   const float* base = p.frame0.data();
-  if (kept.empty()) {
-    for (size_t i = 0; i < frame.size(); ++i) out[i] = deltas ? container::detail::target_delta(base[i], frame[i]) : frame[i];
-    return;
-  }
-  for (size_t i = 0; i < kept.size(); ++i)
+  const size_t count = kept.empty() ? p.weld.vertex_count : kept.size();
+  for (size_t i = 0; i < count; ++i) {
+    const uint32_t v = kept.empty() ? uint32_t(i) : kept[i];
     for (size_t k = 0; k < 3; ++k) {
-      size_t src = size_t(kept[i]) * 3 + k;
-      out[i * 3 + k] = deltas ? container::detail::target_delta(base[src], frame[src]) : frame[src];
+      const float position = frame[size_t(p.weld.point_of_vertex[v]) * 3 + k];
+      out[i * 3 + k] = deltas ? container::detail::target_delta(base[size_t(v) * 3 + k], position) : position;
     }
+  }
 }
 
 }  // namespace
@@ -278,18 +293,15 @@ Status File::decode_static(size_t index, uint32_t max_layer, StaticMesh* out) co
     StaticMesh m;
     m.original_vertex = kept_vertices(p, l);
     if (m.original_vertex.empty()) {
-      m.vertex_count = p.header.vertex_count;
+      m.vertex_count = p.weld.vertex_count;
       m.indices = p.indices;
       m.attributes = p.attributes;
     } else {
-      std::vector<uint32_t> renumber(p.header.vertex_count, 0xffffffffu);
-      for (size_t i = 0; i < m.original_vertex.size(); ++i) renumber[m.original_vertex[i]] = uint32_t(i);
       m.vertex_count = uint32_t(m.original_vertex.size());
-      m.indices = p.layers.lod_indices[l - 1];
-      for (uint32_t& i : m.indices) i = renumber[i];
+      m.indices = lod_triangles(p, l, m.original_vertex);
       for (const Attribute& a : p.attributes) {
         Attribute s = a;
-        size_t element = a.data.size() / p.header.vertex_count;
+        size_t element = a.data.size() / p.weld.vertex_count;
         s.data.resize(m.original_vertex.size() * element);
         for (size_t i = 0; i < m.original_vertex.size(); ++i)
           std::memcpy(s.data.data() + i * element, a.data.data() + size_t(m.original_vertex[i]) * element, element);
@@ -347,18 +359,12 @@ Status File::compute_normals(size_t index, uint32_t max_layer, const float* posi
     uint32_t l = clamp_layer(p, max_layer);
     std::vector<uint32_t> kept = kept_vertices(p, l);
     if (kept.empty()) {
-      std::vector<uint32_t> groups = container::position_groups(p.frame0.data(), p.header.vertex_count);
-      container::vertex_normals(positions, p.header.vertex_count, p.indices.data(), p.indices.size(), groups, normals);
+      std::vector<uint32_t> groups = container::position_groups(p.frame0.data(), p.weld.vertex_count);
+      container::vertex_normals(positions, p.weld.vertex_count, p.indices.data(), p.indices.size(), groups, normals);
       return;
     }
-    std::vector<float> base(kept.size() * 3);
-    std::vector<uint32_t> renumber(p.header.vertex_count, 0);
-    for (size_t i = 0; i < kept.size(); ++i) {
-      renumber[kept[i]] = uint32_t(i);
-      std::memcpy(&base[i * 3], &p.frame0[size_t(kept[i]) * 3], 3 * sizeof(float));
-    }
-    std::vector<uint32_t> tri = p.layers.lod_indices[l - 1];
-    for (uint32_t& i : tri) i = renumber[i];
+    std::vector<float> base = container::detail::gather_positions(p.frame0, p.weld.vertex_count, 1, kept);
+    std::vector<uint32_t> tri = lod_triangles(p, l, kept);
     std::vector<uint32_t> groups = container::position_groups(base.data(), uint32_t(kept.size()));
     container::vertex_normals(positions, uint32_t(kept.size()), tri.data(), tri.size(), groups, normals);
   });
@@ -379,7 +385,7 @@ Status FrameDecoder::open(const File& file, size_t index, uint32_t max_layer, bo
     const File::Impl::Prim& p = *s->prim;
     uint32_t l = clamp_layer(p, max_layer);
     s->kept = kept_vertices(p, l);
-    s->vertex_count = s->kept.empty() ? p.header.vertex_count : uint32_t(s->kept.size());
+    s->vertex_count = s->kept.empty() ? p.weld.vertex_count : uint32_t(s->kept.size());
     s->deltas = deltas;
     s->first = first;
     s->last = last == 0 ? p.header.frame_count : std::min(last, p.header.frame_count);

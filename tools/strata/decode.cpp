@@ -10,6 +10,7 @@
 #include "command.h"
 #include "common/error.h"
 #include "container/container.h"
+#include "gltf/accessor.h"
 #include "gltf/document.h"
 #include "gltf/stored.h"
 #include "summary.h"
@@ -51,15 +52,17 @@ struct DecodedPrimitive {
   uint64_t vertices;  // those layers' vertices
 };
 
-DecodedPrimitive decoded(const container::CompressedInfo& info, uint32_t max_layer) {
+// `out`: the decoded document, whose POSITION counts the glTF vertices of the decoded layers.
+DecodedPrimitive decoded(const container::CompressedInfo& info, uint32_t max_layer, const gltf::Document& out) {
   const StreamHeader& h = info.header;
-  DecodedPrimitive d{info, max_layer == 0 ? h.layer_count : std::min(max_layer, h.layer_count), 0};
-  for (uint32_t l = 0; l < d.layers; ++l) d.vertices += h.layer_vertex_counts[l];
-  return d;
+  const nlohmann::json& prim = out.json["meshes"][size_t(info.mesh)]["primitives"][size_t(info.primitive)];
+  const uint64_t vertices = gltf::accessor_info(out, prim["attributes"]["POSITION"].get<int>()).count;
+  return {info, max_layer == 0 ? h.layer_count : std::min(max_layer, h.layer_count), vertices};
 }
 
 // output_bytes: what this run wrote (the file and its external buffers and images).
-void print_summary(const DecodeArgs& a, const std::vector<container::CompressedInfo>& primitives, uint64_t output_bytes) {
+void print_summary(const DecodeArgs& a, const std::vector<container::CompressedInfo>& primitives, const gltf::Document& out,
+                   uint64_t output_bytes) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - a.started).count();
   const gltf::StoredFiles in_files = gltf::stored_files(a.input);
   const std::vector<std::string> out_files = gltf::stored_files(a.output).files;
@@ -67,7 +70,7 @@ void print_summary(const DecodeArgs& a, const std::vector<container::CompressedI
   uint64_t vertices = 0;
   uint32_t frames = 0;
   for (const auto& info : primitives) {
-    prims.push_back(decoded(info, a.max_layer));
+    prims.push_back(decoded(info, a.max_layer, out));
     vertices += prims.back().vertices;
     frames = std::max(frames, info.header.frame_count);
   }
@@ -79,7 +82,7 @@ void print_summary(const DecodeArgs& a, const std::vector<container::CompressedI
     j["primitives"] = nlohmann::json::array();
     for (const DecodedPrimitive& p : prims)
       j["primitives"].push_back({{"mesh", p.info.mesh}, {"primitive", p.info.primitive}, {"vertices", p.vertices},
-                                 {"all_vertices", p.info.header.vertex_count}, {"frames", p.info.header.frame_count},
+                                 {"all_vertices", p.info.vertex_count}, {"frames", p.info.header.frame_count},
                                  {"layers", p.info.header.layer_count}, {"layers_decoded", p.layers},
                                  {"step", p.info.header.step}, {"error_bound", p.info.header.error_bound}});
     std::cout << j.dump() << "\n";
@@ -89,7 +92,7 @@ void print_summary(const DecodeArgs& a, const std::vector<container::CompressedI
     for (const DecodedPrimitive& p : prims) {
       const StreamHeader& h = p.info.header;
       std::cout << "  mesh " << p.info.mesh << " primitive " << p.info.primitive << ": " << p.vertices << " of "
-                << h.vertex_count << " vertices, " << h.frame_count << " frames, layers 1.." << p.layers << " of "
+                << p.info.vertex_count << " vertices, " << h.frame_count << " frames, layers 1.." << p.layers << " of "
                 << h.layer_count << ", step " << h.step << ", error bound of all layers " << h.error_bound << "\n";
     }
   // "layers 1..2 of 3" when every primitive decoded alike.
@@ -117,7 +120,7 @@ void run_decode(const DecodeArgs& a) {
   require_max_layer_fits(a, primitives);
   gltf::Document out = container::decode_document(std::move(doc), o);
   const std::vector<WrittenFile> written = gltf::write_document(out, a.output);
-  print_summary(a, primitives, total_bytes(written));
+  print_summary(a, primitives, out, total_bytes(written));
 }
 
 }  // namespace

@@ -91,7 +91,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
     j["primitives"] = nlohmann::json::array();
     for (const auto& p : r.primitives)
       j["primitives"].push_back({{"mesh", p.mesh}, {"primitive", p.primitive}, {"vertices", p.vertices},
-                                 {"frames", p.frames}, {"layers", p.layers}, {"step", p.step},
+                                 {"points", p.points}, {"weld_map_bytes", p.weld_map_bytes}, {"frames", p.frames}, {"layers", p.layers}, {"step", p.step},
                                  {"error_bound", p.error_bound}, {"kg", p.kg}, {"max_abs", p.max_abs},
                                  {"draco_bytes", p.draco_bytes}, {"draco_sequential_bytes", p.draco_sequential_bytes},
                                  {"draco_coding", p.edgebreaker ? "edgebreaker+vertex map" : "sequential"},
@@ -108,8 +108,11 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
     for (const auto& p : r.primitives) {
       uint64_t stream = p.header_bytes;
       for (uint64_t b : p.layer_bytes) stream += b;
-      std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": " << p.vertices << " vertices, " << p.frames
-                << " frames, " << p.layers << " layers, step " << p.step << ", Draco " << p.draco_bytes << " B (" << (p.edgebreaker ? "edgebreaker" : "sequential") << "), stream "
+      std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": " << p.vertices << " vertices"
+                << (p.points < p.vertices ? " (" + std::to_string(p.points) + " distinct trajectories, weld map " +
+                                                std::to_string(p.weld_map_bytes) + " B)"
+                                          : std::string())
+                << ", " << p.frames << " frames, " << p.layers << " layers, step " << p.step << ", Draco " << p.draco_bytes << " B (" << (p.edgebreaker ? "edgebreaker" : "sequential") << "), stream "
                 << stream << " B, KG " << fixed(p.kg, 4) << ", max error " << p.max_abs << " (bound " << p.error_bound
                 << ")" << (p.search_steps ? ", " + std::to_string(p.search_steps) + " search runs" : std::string())
                 << "\n";

@@ -154,6 +154,8 @@ void run(const InfoArgs& args) {
                               {"group_size", h.group_size},
                               {"keyframe_interval", h.keyframe_interval},
                               {"layer_vertices", h.layer_vertex_counts},
+                              {"points", h.vertex_count},
+                              {"weld_map_bytes", c->second.weld_map_bytes},
                               {"header_bytes", c->second.header_bytes},
                               {"layer_bytes", c->second.layer_bytes}};
       }
@@ -175,6 +177,7 @@ void run(const InfoArgs& args) {
         uint64_t stream = out["compression"]["header_bytes"].get<uint64_t>();
         for (const json& b : out["compression"]["layer_bytes"]) stream += b.get<uint64_t>();
         out["bytes"]["stream"] = stream;
+        out["bytes"]["weld_map"] = out["compression"]["weld_map_bytes"];
       }
       primitives.push_back(out);
     }
@@ -221,7 +224,10 @@ void run(const InfoArgs& args) {
                 << ", stream " << human_bytes(stream) << " (header " << c["header_bytes"] << " B; per layer";
       for (size_t l = 0; l < c["layer_bytes"].size(); ++l)
         std::cout << (l ? ", " : " ") << human_bytes(c["layer_bytes"][l]) << " (" << c["layer_vertices"][l] << " v)";
-      std::cout << ")\n";
+      std::cout << ")";
+      if (c["weld_map_bytes"].get<uint64_t>() > 0)
+        std::cout << ", " << c["points"] << " distinct trajectories (weld map " << c["weld_map_bytes"] << " B)";
+      std::cout << "\n";
     }
   }
 }
