@@ -27,14 +27,15 @@
 //   worker          'auto' (default: a worker when vertexCount * frameCount >= workerThreshold),
 //                   true or false.
 //   workerThreshold vertex-frames above which 'auto' uses a worker (default 1e6).
-//   keepFrames      keep the decoded frames (F*V*3 floats) in the stats entry, as `frames`
+//   keepFrames      keep the decoded frames (F*P*3 floats, P the stream's points: pointCount in the
+//                   stats with a weld map, else vertexCount) in the stats entry, as `frames`
 //                   (default false: the geometry holds base + deltas only).
 //   onStats(stats)  called per decoded primitive with { mesh, primitive, vertexCount, frameCount,
 //                   layerCount, maxLayer, layerBytes[], layerVertices[], decodeMs, inWorker }.
 
 import { BufferAttribute } from 'three';
 import { decodeStream } from './strata-decoder.js';
-import { mapPointsToVertices } from './strata-vertex-map.js';
+import { mapPointsToVertices, parseWeldMap } from './strata-vertex-map.js';
 
 export const EXTENSION_NAME = 'STRATA_morph_compression';
 const DRACO = 'KHR_draco_mesh_compression';
@@ -229,12 +230,26 @@ export class StrataPlugin {
       at += c.byteLength;
     }
 
-    const indices = geometry.index.array instanceof Uint32Array ? geometry.index.array : Uint32Array.from(geometry.index.array);
+    // Welded vertices (spec): the stream codes points, each glTF vertex shows its point.
+    const pointCount = dv.getUint32(8, true);
+    let weld = null;
+    if (ext.weldMap !== undefined) {
+      if (!isView(ext.weldMap)) fail(`${where}: weldMap is not a bufferView index`);
+      weld = parseWeldMap(new Uint8Array(await this.parser.getDependency('bufferView', ext.weldMap)), vertexCount, pointCount);
+    }
+    const vertexIndices = geometry.index.array;
+    const indices = new Uint32Array(vertexIndices.length);
+    for (let i = 0; i < indices.length; ++i) {
+      const v = vertexIndices[i];
+      if (v >= vertexCount) fail(`${where}: index ${v} out of range`);
+      indices[i] = weld ? weld.pointOfVertex[v] : v;
+    }
+    const streamVertices = weld ? pointCount : vertexCount;
     const inWorker = this.options.worker === true ||
       (this.options.worker === 'auto' && typeof Worker !== 'undefined' && vertexCount * (targets.length + 1) >= this.options.workerThreshold);
     const t0 = performance.now();
-    const result = inWorker ? await decodeInWorker({ indices, vertexCount, stream, maxLayer })
-                            : await decodeHere({ indices, vertexCount, stream, maxLayer });
+    const job = { indices, vertexCount: streamVertices, stream, maxLayer };
+    const result = inWorker ? await decodeInWorker(job) : await decodeHere(job);
     const decodeMs = performance.now() - t0;
 
     // The header against the JSON: sizes of every bufferView, the informative copies, the targets.
@@ -250,20 +265,28 @@ export class StrataPlugin {
 
     // POSITION = frame 0, target k-1 = frame k - frame 0 (binary32: the double difference of two
     // floats rounds to the same float as a float subtraction would).
+    // (Each glTF vertex reads its point's coordinates: at[v] is where they start in a frame.)
     const frames = result.frames;
-    const n = vertexCount * 3;
+    const n = streamVertices * 3;
+    const at = new Uint32Array(vertexCount);
+    for (let v = 0; v < vertexCount; ++v) at[v] = 3 * (weld ? weld.pointOfVertex[v] : v);
     const base = frames.subarray(0, n);
-    position.array.set(base);
+    for (let v = 0; v < vertexCount; ++v) for (let c = 0; c < 3; ++c) position.array[3 * v + c] = base[at[v] + c];
     position.needsUpdate = true;
     for (let k = 1; k < info.frameCount; ++k) {
       const target = morph[k - 1];
       if (target.count !== vertexCount || target.itemSize !== 3) fail(`${where}: morph target ${k - 1} has the wrong size`);
       const dst = target.array;
       const frame = frames.subarray(k * n, (k + 1) * n);
-      for (let i = 0; i < n; ++i) dst[i] = frame[i] - base[i];
+      for (let v = 0; v < vertexCount; ++v) for (let c = 0; c < 3; ++c) dst[3 * v + c] = frame[at[v] + c] - base[at[v] + c];
       target.needsUpdate = true;
     }
-    if (maxLayer < layerCount) geometry.setIndex(new BufferAttribute(result.lodIndices, 1));
+    if (maxLayer < layerCount) {
+      // The LOD triangles are over points: each drawn as its first glTF vertex.
+      const lod = result.lodIndices;
+      if (weld) for (let i = 0; i < lod.length; ++i) lod[i] = weld.vertexOfPoint[lod[i]];
+      geometry.setIndex(new BufferAttribute(lod, 1));
+    }
     geometry.userData.strata = { frames: info.frameCount, maxLayer, layerCount };
 
     const stats = {
@@ -271,6 +294,7 @@ export class StrataPlugin {
       layerBytes: info.layers.map((l) => l.bytes), layerVertices: info.layers.map((l) => l.vertices),
       headerBytes: headerBytes.length, decodeMs, wasmDecodeMs: result.wasmMs, inWorker,
     };
+    if (weld) stats.pointCount = pointCount;
     if (this.options.keepFrames) stats.frames = frames;
     this.stats.push(stats);
     if (this.options.onStats) this.options.onStats(stats);

@@ -64,3 +64,40 @@ export function mapPointsToVertices(geometry, vertexCount) {
     geometry.setIndex(new BufferAttribute(out, 1));
   }
 }
+
+// The weld map (spec: "Welded vertices"): `bytes` is the weldMap bufferView, `vertexCount` the
+// primitive's glTF vertices, `pointCount` the stream header's vertex count. Returns
+// { pointOfVertex (vertexCount entries), vertexOfPoint (each point's first glTF vertex) }; every
+// value is checked as the spec says (a malformed map is an Error, never a wrong mesh).
+export function parseWeldMap(bytes, vertexCount, pointCount) {
+  const maskBytes = Math.ceil(vertexCount / 8);
+  if (!Number.isInteger(vertexCount) || vertexCount < 1) fail(`weldMap: bad vertex count ${vertexCount}`);
+  if (bytes.length < maskBytes) fail(`weldMap: ${bytes.length} bytes cannot mark ${vertexCount} vertices`);
+  const isCopy = (v) => (bytes[v >> 3] >> (v & 7)) & 1;
+  let copies = 0;
+  for (let v = 0; v < vertexCount; ++v) copies += isCopy(v);
+  if (vertexCount % 8 !== 0 && (bytes[maskBytes - 1] >> (vertexCount % 8)) !== 0) fail('weldMap: bits set beyond the last vertex');
+  if (vertexCount - copies !== pointCount) {
+    fail(`weldMap: ${vertexCount - copies} points (vertices not marked as copies), the stream has ${pointCount}`);
+  }
+  const size = pointCount <= 0x100 ? 1 : pointCount <= 0x10000 ? 2 : 4;
+  if (bytes.length !== maskBytes + copies * size) {
+    fail(`weldMap: ${bytes.length} bytes, expected ${maskBytes + copies * size} for ${copies} copies of ${size}-byte point indices`);
+  }
+  const pointOfVertex = new Uint32Array(vertexCount);
+  const vertexOfPoint = new Uint32Array(pointCount);
+  let points = 0;
+  let at = maskBytes;
+  for (let v = 0; v < vertexCount; ++v) {
+    if (!isCopy(v)) {
+      vertexOfPoint[points] = v;
+      pointOfVertex[v] = points++;
+      continue;
+    }
+    let p = 0;
+    for (let b = 0; b < size; ++b) p += bytes[at++] * 2 ** (8 * b);
+    if (p >= points) fail(`weldMap: vertex ${v} is a copy of point ${p}, but only ${points} points start before it`);
+    pointOfVertex[v] = p;
+  }
+  return { pointOfVertex, vertexOfPoint };
+}

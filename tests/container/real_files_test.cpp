@@ -119,7 +119,7 @@ std::set<std::string> extension_buffer_views(const std::string& file) {
   for (const json& mesh : root.value("meshes", json::array()))
     for (const json& prim : mesh.value("primitives", json::array()))
       for (const json& ext : prim.value("extensions", json::object()))
-        for (const char* key : {"bufferView", "header", "layers"}) {
+        for (const char* key : {"bufferView", "header", "layers", "weldMap"}) {
           if (!ext.contains(key)) continue;
           const json& v = ext[key];
           for (const json& i : v.is_array() ? v : json::array({v})) views.insert("/bufferViews/" + i.dump());

@@ -203,6 +203,8 @@ try {
       check(summary.animations >= 1, `${label}: ${summary.animations} animation(s) for AnimationMixer`);
       if (summary.primitives.length === 0) continue;
       speed(label, summary.primitives[0]);
+      const points = summary.primitives[0].pointCount;
+      if (points !== undefined) console.log(`     ${label}: welded, ${g.vertexCount} vertices show ${points} stream points`);
       await checkGeometry(page, label, reference, g.vertexCount, g.frameCount);
       await checkAdvances(page, label);
       if (worker === '0') await checkScreenshot(page, label, null);

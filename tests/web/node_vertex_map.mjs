@@ -7,10 +7,10 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-let THREE, mapPointsToVertices;
+let THREE, mapPointsToVertices, parseWeldMap;
 try {
   THREE = await import('three');
-  ({ mapPointsToVertices } = await import(path.join(here, '../../web/strata-vertex-map.js')));
+  ({ mapPointsToVertices, parseWeldMap } = await import(path.join(here, '../../web/strata-vertex-map.js')));
 } catch (e) {
   console.log(`SKIP: three is not installed in node_modules (scripts/setup.sh runs npm ci): ${e.message}`);
   process.exit(77);
@@ -104,6 +104,45 @@ test('an attribute with another point count than the map', () => {
 
 test('a triangle index outside the points', () => {
   refuses(quadPoints({ index: [0, 1, 2, 3, 4, 6] }), 4, /Draco index 6 out of range/);
+});
+
+// The weld map (spec: "Welded vertices"): 10 vertices, of which 3, 4 and 9 are copies of points
+// 0, 2 and 6: 7 points, one byte each; the bytes are what the native encoder writes for it.
+const weldBytes = () => new Uint8Array([0b00011000, 0b10, 0, 2, 6]);
+function refusesWeld(bytes, vertexCount, pointCount, pattern) {
+  assert.throws(() => parseWeldMap(bytes, vertexCount, pointCount),
+                (e) => e instanceof Error && e.message.startsWith('STRATA_morph_compression: weldMap: ') && pattern.test(e.message),
+                `expected an Error matching ${pattern}`);
+}
+
+test('a weld map gives every vertex its point and every point its first vertex', () => {
+  const { pointOfVertex, vertexOfPoint } = parseWeldMap(weldBytes(), 10, 7);
+  assert.deepEqual(Array.from(pointOfVertex), [0, 1, 2, 0, 2, 3, 4, 5, 6, 6]);
+  assert.deepEqual(Array.from(vertexOfPoint), [0, 1, 2, 5, 6, 7, 8]);
+});
+
+test('two-byte point indices above 256 points', () => {
+  const bytes = new Uint8Array(38 + 2 * 2);  // 300 vertices, 298 points: vertices 299 and 298 copies
+  bytes[37] = 0b1100;
+  bytes.set([0x2c, 0x01, 0x05, 0x00], 38);  // copy of point 300 (refused) then of point 5
+  refusesWeld(bytes, 300, 298, /vertex 298 is a copy of point 300, but only 298 points start before it/);
+  bytes.set([0x29, 0x01], 38);  // point 297
+  const w = parseWeldMap(bytes, 300, 298);
+  assert.equal(w.pointOfVertex[298], 297);
+  assert.equal(w.pointOfVertex[299], 5);
+});
+
+test('malformed weld maps are refused', () => {
+  refusesWeld(new Uint8Array([0]), 10, 10, /1 bytes cannot mark 10 vertices/);
+  refusesWeld(weldBytes(), 10, 8, /7 points \(vertices not marked as copies\), the stream has 8/);
+  refusesWeld(weldBytes().subarray(0, 4), 10, 7, /4 bytes, expected 5 for 3 copies/);
+  const beyond = weldBytes();
+  beyond[1] |= 0b100;  // vertex 10 of 10
+  refusesWeld(beyond, 10, 6, /bits set beyond the last vertex/);
+  const forward = weldBytes();
+  forward[4] = 7;  // vertex 9 a copy of a point not started yet
+  refusesWeld(forward, 10, 7, /vertex 9 is a copy of point 7, but only 7 points start before it/);
+  refusesWeld(new Uint8Array([1, 0]), 1, 0, /vertex 0 is a copy of point 0, but only 0 points start before it|the stream has 0/);
 });
 
 console.log(`${passed} passed`);

@@ -330,8 +330,14 @@ TEST(WebBrowser, ViewerDecodesPlaysAndRenders) {
   // Container files made by `strata encode` (when the CLI is built).
   std::string glbs, why;
   const std::string chicken = std::string(STRATA_DATA_DIR) + "/chicken.glb";
-  if (write_glb_case(dir, source("samples/cloth.glb"), "cloth", &why, &glbs) && std::filesystem::exists(chicken)) {
-    write_glb_case(dir, chicken, "chicken", &why, &glbs);
+  if (write_glb_case(dir, source("samples/cloth.glb"), "cloth", &why, &glbs)) {
+    // A welded file (its seam copies are one stream point each; spec: "Welded vertices").
+    if (write_glb_case(dir, source("samples/uv-seam.glb"), "uv-seam", &why, &glbs)) {
+      const gltf::Document welded = gltf::read_document(dir + "/uv-seam.glb");
+      const nlohmann::json& prim = welded.json.at("meshes").at(0).at("primitives").at(0);
+      EXPECT_TRUE(prim.at("extensions").at("STRATA_morph_compression").contains("weldMap")) << "samples/uv-seam.glb should be coded with a weld map";
+    }
+    if (std::filesystem::exists(chicken)) write_glb_case(dir, chicken, "chicken", &why, &glbs);
   }
   // The container has landed: when the CLI is built, failing to encode the sample is a failure.
   if (glbs.empty()) {

@@ -183,7 +183,7 @@ async function loadGlb(buffer, name) {
   draco.dispose();
   const kept = plugin.stats.find((p) => p.frames);
   state.frames = kept ? kept.frames : null;
-  state.vertexCount = kept ? kept.vertexCount : 0;
+  state.vertexCount = kept ? (kept.pointCount ?? kept.vertexCount) : 0;  // the frames are per stream point
   setRoot(gltf.scene, gltf.animations);
   return {
     name, fileBytes: buffer.byteLength, loadMs: performance.now() - t0, animations: gltf.animations.length,
