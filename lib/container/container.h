@@ -33,6 +33,10 @@ struct ContainerOptions {
   // Code animated primitives' connectivity with Draco edgebreaker plus a vertex map where that
   // gives the primitive back exactly and is smaller than sequential (spec: "Vertex order").
   bool edgebreaker = true;
+  // Code the glTF vertices whose positions are bit-equal in every frame (split copies of a seam
+  // or a triangle soup) as one point of the stream, with a weld map back to the vertices (spec:
+  // "Welded vertices"). Off: every vertex is coded (the copies through the stream's copy table).
+  bool weld = true;
   // Also code primitives without morph targets with KHR_draco_mesh_compression.
   bool compress_static = true;
   // Store a weights animation output that is exactly one-hot (the mesh-sequence pattern: one

@@ -235,7 +235,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 
   // The stream codes every distinct position trajectory once (spec: "Welded vertices"): split
   // copies of a seam or a triangle soup are one point, so layers and predictions see the surface.
-  const detail::Weld weld = detail::weld_trajectories(original);
+  const detail::Weld weld = options.weld ? detail::weld_trajectories(original) : detail::identity_weld(V);
   const MeshSequence s = detail::weld_sequence(original, weld, indices);
   const uint32_t W = weld.point_count;
   Layers layers = decompose(s.indices.data(), s.indices.size(), W, options.layers);

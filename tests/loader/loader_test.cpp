@@ -63,6 +63,31 @@ TEST_F(Loader, ListsThePrimitive) {
   EXPECT_EQ(p.layer_vertex_counts.size(), 4u);
   EXPECT_EQ(p.times, reference_.times);
   EXPECT_GT(p.step, 0);
+  // uv-seam's seam copies are welded (spec: "Welded vertices"), so every test of this fixture
+  // decodes a weld map: the stream codes fewer points than the glTF vertices it gives back.
+  const nlohmann::json& ext = compressed_.json["meshes"][0]["primitives"][0]["extensions"][container::kExtensionName];
+  ASSERT_TRUE(ext.contains("weldMap"));
+  EXPECT_LT(ext["vertexCount"].get<uint32_t>(), p.vertex_count);
+  uint32_t vertices = 0;
+  for (uint32_t n : p.layer_vertex_counts) vertices += n;
+  EXPECT_EQ(vertices, p.vertex_count) << "layer_vertex_counts count glTF vertices";
+}
+
+TEST(LoaderWeld, MalformedWeldMapIsAStatus) {
+  // Vertex 0 marked as a copy: the map no longer matches the stream's points.
+  gltf::Document doc = gltf::read_document(std::string(STRATA_SOURCE_DIR) + "/samples/uv-seam.glb");
+  gltf::Document coded = container::encode_document(doc, {}).document;
+  const nlohmann::json& ext = coded.json["meshes"][0]["primitives"][0]["extensions"][container::kExtensionName];
+  const nlohmann::json& view = coded.json["bufferViews"][ext.at("weldMap").get<size_t>()];
+  coded.buffers[view["buffer"].get<size_t>()][view.value("byteOffset", size_t(0))] |= 1;
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/loader/LoaderWeld";
+  fs::create_directories(dir);
+  gltf::write_document(coded, dir + "/bad.glb", container::write_options());
+  const std::vector<uint8_t> bytes = slurp(dir + "/bad.glb");
+  File file;
+  const Status s = File::open(bytes.data(), bytes.size(), BufferLoader(), &file);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("weldMap"), std::string::npos) << s.message;
 }
 
 TEST_F(Loader, SequentialFramesMatchTheContainerDecoder) {
