@@ -265,20 +265,20 @@ export class StrataPlugin {
 
     // POSITION = frame 0, target k-1 = frame k - frame 0 (binary32: the double difference of two
     // floats rounds to the same float as a float subtraction would).
-    // (Each glTF vertex reads its point's coordinates: at[v] is where they start in a frame.)
+    // (Each glTF vertex reads its point's coordinates: pointAt[v] is where they start in a frame.)
     const frames = result.frames;
     const n = streamVertices * 3;
-    const at = new Uint32Array(vertexCount);
-    for (let v = 0; v < vertexCount; ++v) at[v] = 3 * (weld ? weld.pointOfVertex[v] : v);
+    const pointAt = new Uint32Array(vertexCount);
+    for (let v = 0; v < vertexCount; ++v) pointAt[v] = 3 * (weld ? weld.pointOfVertex[v] : v);
     const base = frames.subarray(0, n);
-    for (let v = 0; v < vertexCount; ++v) for (let c = 0; c < 3; ++c) position.array[3 * v + c] = base[at[v] + c];
+    for (let v = 0; v < vertexCount; ++v) for (let c = 0; c < 3; ++c) position.array[3 * v + c] = base[pointAt[v] + c];
     position.needsUpdate = true;
     for (let k = 1; k < info.frameCount; ++k) {
       const target = morph[k - 1];
       if (target.count !== vertexCount || target.itemSize !== 3) fail(`${where}: morph target ${k - 1} has the wrong size`);
       const dst = target.array;
       const frame = frames.subarray(k * n, (k + 1) * n);
-      for (let v = 0; v < vertexCount; ++v) for (let c = 0; c < 3; ++c) dst[3 * v + c] = frame[at[v] + c] - base[at[v] + c];
+      for (let v = 0; v < vertexCount; ++v) for (let c = 0; c < 3; ++c) dst[3 * v + c] = frame[pointAt[v] + c] - base[pointAt[v] + c];
       target.needsUpdate = true;
     }
     if (maxLayer < layerCount) {

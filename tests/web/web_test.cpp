@@ -280,7 +280,7 @@ TEST(WebPlugin, VertexMapRefusesMalformedMaps) {
   const RunResult r = run("node " + source("tests/web/node_vertex_map.mjs"));
   if (r.status == 77) GTEST_SKIP() << r.output;
   EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("8 passed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("11 passed"), std::string::npos) << r.output;
 }
 
 // Container cases for the browser test: INPUT encoded by `strata encode`, and as reference the

@@ -27,6 +27,7 @@ struct EncodeArgs {
   CodecFlags codec;
   bool keep_static = false;
   bool sequential = false;
+  bool no_weld = false;
   bool dense_weights = false;
   bool verbose = false;
   bool json = false;
@@ -45,6 +46,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   o.target_kg = a.codec.target_kg;
   o.compress_static = !a.keep_static;
   o.edgebreaker = !a.sequential;
+  o.weld = !a.no_weld;
   o.compact_weights = !a.dense_weights;
   if (a.verbose || isatty(2)) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
   container::EncodeResult r = container::encode_document(doc, o);
@@ -139,6 +141,8 @@ void add_encode_command(CLI::App& app) {
   cmd->add_option("input", args->input, "input .glb or .gltf")->required();
   cmd->add_option("-o,--output", args->output, "output .glb or .gltf")->required();
   args->codec.add_to(*cmd);
+  cmd->add_flag("--no-weld", args->no_weld,
+                "code every glTF vertex in the stream, also split copies with the same trajectory (default: each distinct trajectory once, with a weld map)");
   cmd->add_flag("--sequential", args->sequential,
                 "code connectivity with Draco's sequential encoding only (default: edgebreaker + vertex map where exact and smaller)");
   cmd->add_flag("--keep-static", args->keep_static, "leave primitives without morph targets uncompressed (default: KHR_draco, lossy: POSITION quantized within the animated primitives' error bound or the --bits/--step rule)");
