@@ -15,6 +15,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "documents.h"
 #include "container/container.h"
 #include "gltf/gltf.h"
 #include "mesh/topology.h"
@@ -328,14 +329,7 @@ class Corrupt : public ::testing::Test {
     doc_ = gltf::read_document(path_);
   }
   json& ext() { return doc_.json["meshes"][0]["primitives"][0]["extensions"][container::kExtensionName]; }
-  void expect_refused(const std::string& fragment) {
-    try {
-      container::decode_document(doc_);
-      ADD_FAILURE() << "accepted; expected an error containing '" << fragment << "'";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-    }
-  }
+  void expect_refused(const std::string& fragment) { test::expect_decode_refused(doc_, fragment); }
   std::string path_;
   gltf::Document doc_;
 };

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "documents.h"
 #include "container/container.h"
 #include "gltf/draco_decode.h"
 #include "gltf/gltf.h"
@@ -67,19 +68,7 @@ MeshSequence non_manifold_sequence(int frames) {
   return s;
 }
 
-// A document of the sequence with a TEXCOORD_0 that differs per vertex (so an order mix-up shows).
-gltf::Document with_texcoords(const MeshSequence& s, std::vector<float>* uv) {
-  gltf::Document doc = gltf::make_sequence_document(s);
-  doc.name = "seq.glb";
-  uv->resize(size_t(s.vertex_count) * 2);
-  for (uint32_t v = 0; v < s.vertex_count; ++v) {
-    (*uv)[v * 2] = float(v % 37) / 37.0f;
-    (*uv)[v * 2 + 1] = float(v / 37) / float(s.vertex_count / 37 + 1);
-  }
-  int acc = gltf::add_float_accessor(doc, uv->data(), s.vertex_count, "VEC2", false, 34962);
-  doc.json["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = acc;
-  return doc;
-}
+using test::with_texcoords;
 
 struct Coded {
   container::EncodeResult encoded;

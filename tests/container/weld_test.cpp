@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "common/error.h"
+#include "documents.h"
 #include "container/container.h"
 #include "container/internal.h"
 #include "gltf/gltf.h"
@@ -39,21 +40,6 @@ MeshSequence triangle_soup(const MeshSequence& s) {
   for (size_t f = 0; f < s.frame_count(); ++f)
     for (uint32_t i : s.indices) soup.positions.insert(soup.positions.end(), s.frame(f) + i * 3, s.frame(f) + i * 3 + 3);
   return soup;
-}
-
-// A document of the sequence with a TEXCOORD_0 of its own for every vertex (copies of one point
-// differ), so per-vertex attributes that must stay per glTF vertex show a mix-up.
-gltf::Document document_with_uvs(const MeshSequence& s, std::vector<float>* uv) {
-  gltf::Document doc = gltf::make_sequence_document(s);
-  doc.name = "weld.glb";
-  uv->resize(size_t(s.vertex_count) * 2);
-  for (uint32_t v = 0; v < s.vertex_count; ++v) {
-    (*uv)[v * 2] = float(v % 41) / 41.0f;
-    (*uv)[v * 2 + 1] = float(v / 41) / float(s.vertex_count / 41 + 1);
-  }
-  const int acc = gltf::add_float_accessor(doc, uv->data(), s.vertex_count, "VEC2", false, 34962);
-  doc.json["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = acc;
-  return doc;
 }
 
 struct Coded {
@@ -104,7 +90,7 @@ TEST(Weld, TriangleSoupCodesItsSurfaceOnce) {
   const MeshSequence surface = synth::closed_surface(2, 24);  // 162 positions, 320 triangles
   const MeshSequence soup = triangle_soup(surface);            // 960 vertices
   std::vector<float> uv;
-  const gltf::Document doc = document_with_uvs(soup, &uv);
+  const gltf::Document doc = test::with_texcoords(soup, &uv);
   const Coded welded = code(doc, true, "welded.glb");
   const Coded split = code(doc, false, "split.glb");
   EXPECT_EQ(welded.report.vertices, 960u);
@@ -141,7 +127,7 @@ MeshSequence seam_with_unreferenced_vertices() {
 TEST(Weld, UvSeamCopiesAndUnreferencedVerticesComeBack) {
   const MeshSequence seam = seam_with_unreferenced_vertices();
   std::vector<float> uv;
-  const gltf::Document doc = document_with_uvs(seam, &uv);
+  const gltf::Document doc = test::with_texcoords(seam, &uv);
   const Coded welded = code(doc, true, "welded.glb");
   const Coded split = code(doc, false, "split.glb");
   // 10 seam copies and the copy of vertex 5 are welded; the lone vertex is a point of its own.
@@ -166,7 +152,7 @@ TEST(Weld, PrimitivesWithoutCopiesAreCodedAsBefore) {
   // No copies: no weldMap, and the same bytes as with welding off.
   const MeshSequence s = synth::cloth_sheet(10, 12);
   std::vector<float> uv;
-  const gltf::Document doc = document_with_uvs(s, &uv);
+  const gltf::Document doc = test::with_texcoords(s, &uv);
   const Coded on = code(doc, true, "on.glb");
   const Coded off = code(doc, false, "off.glb");
   EXPECT_FALSE(extension_of(on.compressed).contains("weldMap"));
@@ -216,7 +202,7 @@ class CorruptWeld : public ::testing::Test {
  protected:
   void SetUp() override {
     std::vector<float> uv;
-    const gltf::Document doc = document_with_uvs(seam_with_unreferenced_vertices(), &uv);
+    const gltf::Document doc = test::with_texcoords(seam_with_unreferenced_vertices(), &uv);
     doc_ = code(doc, true, "welded.glb").compressed;
     ASSERT_TRUE(ext().contains("weldMap"));
   }
@@ -226,14 +212,7 @@ class CorruptWeld : public ::testing::Test {
     json& v = map_view();
     return doc_.buffers[v["buffer"].get<size_t>()].data() + v.value("byteOffset", size_t(0));
   }
-  void expect_refused(const std::string& fragment) {
-    try {
-      container::decode_document(doc_);
-      ADD_FAILURE() << "accepted; expected an error containing '" << fragment << "'";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-    }
-  }
+  void expect_refused(const std::string& fragment) { test::expect_decode_refused(doc_, fragment); }
   gltf::Document doc_;
 };
 
