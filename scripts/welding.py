@@ -16,6 +16,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLES = ["AnimatedMorphCube/AnimatedMorphCube.gltf", "AnimatedMorphSphere/AnimatedMorphSphere.gltf",
            "MorphPrimitivesTest/MorphPrimitivesTest.gltf", "MorphStressTest/MorphStressTest.gltf",
            "SimpleMorph/SimpleMorph.gltf", "RobotExpressive/RobotExpressive.glb", "Horse/Horse.glb"]
+SEQUENCES = ["chicken.glb", "cow.glb", "dance.glb", "horse-gallop.glb"]  # in --data itself
 
 
 def encode(strata, path, out, flags):
@@ -53,6 +54,7 @@ def main():
     a = ap.parse_args()
     work = tempfile.mkdtemp(prefix="strata-welding-")
     files = [(os.path.basename(p).rsplit(".", 1)[0], os.path.join(a.data, "gltf-samples", p)) for p in SAMPLES]
+    files += [(p.rsplit(".", 1)[0], os.path.join(a.data, p)) for p in SEQUENCES]
     files = [(n, p) for n, p in files if os.path.exists(p)]
     files.append(("closed-deform as a triangle soup (generated)", make_soup(a.strata, work)))
     rows = []
@@ -75,11 +77,13 @@ def main():
             "*Welded vertices*). Vertices and points summed over a file's animated primitives; layers per",
             "primitive; stream = header + layer chunks; the weld map is its own bufferView; file = the whole",
             "output .glb (Draco, JSON, animations and static meshes included, unchanged by welding).", "",
-            "| file | glTF vertices | points (distinct trajectories) | layers | stream bytes | weld map bytes | file bytes | KG / max error |",
+            "| file | glTF vertices | stream points | layers | stream bytes | weld map bytes | file bytes | KG / max error |",
             "|---|---|---|---|---|---|---|---|"] + rows + ["",
             "The error stays within the same bound (the step does not change). Without welding the stream codes",
             "every copy and lists it in its copy table (8 bytes per copy in the header), and the decomposition",
-            "sees the surface torn at every split: a triangle soup is a single layer of isolated triangles.", ""]
+            "sees the surface torn at every split: a triangle soup is a single layer of isolated triangles.",
+            "The encoder welds only where the weld map is smaller than that copy table (chicken's one copy",
+            "keeps it), so the sequences code exactly as before.", ""]
     out = os.path.join(ROOT, "results", "welding.md")
     with open(out, "w") as f:
         f.write("\n".join(text))

@@ -168,6 +168,24 @@ TEST(Weld, PrimitivesWithoutCopiesAreCodedAsBefore) {
   EXPECT_EQ(x, y);
 }
 
+TEST(Weld, AStrayCopyKeepsTheCopyTable) {
+  // One copy among 122 vertices: the map (16 + 1 bytes) would cost more than the copy table's
+  // 8 bytes, so the primitive is coded as without welding.
+  MeshSequence s = synth::cloth_sheet(10, 12);
+  MeshSequence copy = s;
+  copy.vertex_count = s.vertex_count + 1;
+  copy.positions.clear();
+  for (size_t f = 0; f < s.frame_count(); ++f) {
+    copy.positions.insert(copy.positions.end(), s.frame(f), s.frame(f) + size_t(s.vertex_count) * 3);
+    copy.positions.insert(copy.positions.end(), s.frame(f) + 3 * 3, s.frame(f) + 3 * 3 + 3);
+  }
+  std::vector<float> uv;
+  const Coded c = code(test::with_texcoords(copy, &uv), true, "stray.glb");
+  EXPECT_FALSE(extension_of(c.compressed).contains("weldMap"));
+  EXPECT_EQ(c.report.points, c.report.vertices);
+  expect_every_vertex_back(copy, uv, c);
+}
+
 TEST(Weld, MapBytesAreTheSpecs) {
   // 10 vertices; 3 and 4 copy vertices 0 and 2, 9 copies vertex 8 (point 6). A vertex equal to
   // another in frame 0 only (7 vs 1), and -0 against +0 (6 vs 5), are not welded.
