@@ -80,10 +80,6 @@ export function parseWeldMap(bytes, vertexCount, pointCount) {
   if (vertexCount - copies !== pointCount) {
     fail(`weldMap: ${vertexCount - copies} points (vertices not marked as copies), the stream has ${pointCount}`);
   }
-  const size = pointCount <= 0x100 ? 1 : pointCount <= 0x10000 ? 2 : 4;
-  if (bytes.length !== maskBytes + copies * size) {
-    fail(`weldMap: ${bytes.length} bytes, expected ${maskBytes + copies * size} for ${copies} copies of ${size}-byte point indices`);
-  }
   const pointOfVertex = new Uint32Array(vertexCount);
   const vertexOfPoint = new Uint32Array(pointCount);
   let points = 0;
@@ -94,10 +90,19 @@ export function parseWeldMap(bytes, vertexCount, pointCount) {
       pointOfVertex[v] = points++;
       continue;
     }
-    let p = 0;
-    for (let b = 0; b < size; ++b) p += bytes[at++] * 2 ** (8 * b);
-    if (p >= points) fail(`weldMap: vertex ${v} is a copy of point ${p}, but only ${points} points start before it`);
-    pointOfVertex[v] = p;
+    // How far back from the newest point: LEB128 in its shortest form, at most 5 bytes.
+    let back = 0;
+    for (let k = 0; ; ++k) {
+      if (at >= bytes.length) fail(`weldMap: ends inside the entry of vertex ${v}`);
+      if (k >= 5) fail(`weldMap: the entry of vertex ${v} is longer than 5 bytes`);
+      const byte = bytes[at++];
+      if (k > 0 && byte === 0) fail(`weldMap: the entry of vertex ${v} is not in its shortest form`);
+      back += (byte & 0x7f) * 2 ** (7 * k);
+      if ((byte & 0x80) === 0) break;
+    }
+    if (back >= points) fail(`weldMap: vertex ${v} is a copy of the point ${back} back, but only ${points} points start before it`);
+    pointOfVertex[v] = points - 1 - back;
   }
+  if (at !== bytes.length) fail(`weldMap: ${bytes.length - at} bytes after the last copy's entry`);
   return { pointOfVertex, vertexOfPoint };
 }

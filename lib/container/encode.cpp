@@ -236,7 +236,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   // The stream codes every distinct position trajectory once (spec: "Welded vertices"): split
   // copies of a seam or a triangle soup are one point, so layers and predictions see the surface.
   // Without welding the stream's copy table keeps the copies together at 8 bytes each; the weld
-  // map replaces it where it is smaller (a bit per vertex, 1-2 bytes per copy), and then the
+  // map replaces it where it is smaller (a bit per vertex, about a byte per copy), and then the
   // stream also codes fewer vertices. So a mesh with a stray copy or two stays as it was.
   detail::Weld weld = options.weld ? detail::weld_trajectories(original) : detail::identity_weld(V);
   if (detail::weld_map_bytes(weld).size() >= 8 * uint64_t(V - weld.point_count)) weld = detail::identity_weld(V);

@@ -115,8 +115,8 @@ Weld identity_weld(uint32_t vertex_count);
 // The encoder's weld: vertices with bit-equal positions in every frame of s merged.
 Weld weld_trajectories(const MeshSequence& s);
 
-// The weld map bufferView's bytes (spec: a bit per vertex marking copies, then the point of
-// each copy), and its parsing, which checks every value (a decoder's input).
+// The weld map bufferView's bytes (spec: a bit per vertex marking copies, then for each copy how
+// far back its point is, LEB128), and its parsing, which checks every value (a decoder's input).
 std::vector<uint8_t> weld_map_bytes(const Weld& w);
 Weld parse_weld_map(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t point_count,
                     const std::string& where);

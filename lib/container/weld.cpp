@@ -11,9 +11,6 @@ namespace strata::container::detail {
 
 namespace {
 
-// Bytes of one point index in the weld map: the smallest of 1, 2 or 4 that holds every point.
-size_t point_index_size(uint32_t point_count) { return point_count <= 0x100u ? 1 : point_count <= 0x10000u ? 2 : 4; }
-
 size_t mask_bytes(uint32_t vertex_count) { return (size_t(vertex_count) + 7) / 8; }
 
 // Numbers the points in the order of their first vertex and fills vertex_of_point.
@@ -83,14 +80,22 @@ Weld weld_trajectories(const MeshSequence& s) {
   return weld_from_representatives(representative);
 }
 
+// Each copy's point is stored as its distance back from the newest point started before the
+// copy (0: that point), an unsigned LEB128: seams and soups copy recent points, so mostly 1 byte.
 std::vector<uint8_t> weld_map_bytes(const Weld& w) {
-  const size_t size = point_index_size(w.point_count);
   std::vector<uint8_t> out(mask_bytes(w.vertex_count), 0);
+  uint32_t points = 0;  // started before v
   for (uint32_t v = 0; v < w.vertex_count; ++v) {
     const uint32_t p = w.point_of_vertex[v];
-    if (w.vertex_of_point[p] == v) continue;  // the point's first vertex
+    if (w.vertex_of_point[p] == v) {  // the point's first vertex
+      ++points;
+      continue;
+    }
     out[v / 8] = uint8_t(out[v / 8] | (1u << (v % 8)));
-    for (size_t b = 0; b < size; ++b) out.push_back(uint8_t(p >> (8 * b)));
+    for (uint32_t back = points - 1 - p;; back >>= 7) {
+      out.push_back(uint8_t((back & 0x7f) | (back >= 0x80 ? 0x80 : 0)));
+      if (back < 0x80) break;
+    }
   }
   return out;
 }
@@ -107,27 +112,32 @@ Weld parse_weld_map(const uint8_t* data, size_t size, uint32_t vertex_count, uin
   require(copies < vertex_count && vertex_count - copies == point_count,
           where + ": " + std::to_string(vertex_count - copies) + " points (vertices not marked as copies), the stream has " +
               std::to_string(point_count));
-  const size_t index_size = point_index_size(point_count);
-  require(size == mask + copies * index_size,
-          where + ": " + std::to_string(size) + " bytes, expected " + std::to_string(mask + copies * index_size) +
-              " for " + std::to_string(copies) + " copies of " + std::to_string(index_size) + "-byte point indices");
   std::vector<uint32_t> representative(vertex_count);
   std::vector<uint32_t> first_vertex;  // of each point started so far
   first_vertex.reserve(point_count);
-  const uint8_t* value = data + mask;
+  size_t at = mask;
   for (uint32_t v = 0; v < vertex_count; ++v) {
     if (((data[v / 8] >> (v % 8)) & 1u) == 0) {
       representative[v] = v;
       first_vertex.push_back(v);
       continue;
     }
-    uint32_t p = 0;
-    for (size_t b = 0; b < index_size; ++b) p |= uint32_t(value[b]) << (8 * b);
-    value += index_size;
-    require(p < first_vertex.size(), where + ": vertex " + std::to_string(v) + " is a copy of point " + std::to_string(p) +
-                                         ", but only " + std::to_string(first_vertex.size()) + " points start before it");
-    representative[v] = first_vertex[p];
+    // The distance back, LEB128 in its shortest form: at most 5 bytes, no final zero byte after the first.
+    uint64_t back = 0;
+    for (int k = 0;; ++k) {
+      require(at < size, where + ": ends inside the entry of vertex " + std::to_string(v));
+      require(k < 5, where + ": the entry of vertex " + std::to_string(v) + " is longer than 5 bytes");
+      const uint8_t byte = data[at++];
+      require(k == 0 || byte != 0, where + ": the entry of vertex " + std::to_string(v) + " is not in its shortest form");
+      back |= uint64_t(byte & 0x7f) << (7 * k);
+      if ((byte & 0x80) == 0) break;
+    }
+    require(back < first_vertex.size(), where + ": vertex " + std::to_string(v) + " is a copy of the point " +
+                                            std::to_string(back) + " back, but only " + std::to_string(first_vertex.size()) +
+                                            " points start before it");
+    representative[v] = first_vertex[first_vertex.size() - 1 - size_t(back)];
   }
+  require(at == size, where + ": " + std::to_string(size - at) + " bytes after the last copy's entry");
   return weld_from_representatives(representative);
 }
 

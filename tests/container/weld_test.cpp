@@ -208,7 +208,8 @@ TEST(Weld, MapBytesAreTheSpecs) {
   EXPECT_EQ(w.vertex_of_point, (std::vector<uint32_t>{0, 1, 2, 5, 6, 7, 8}));
   const std::vector<uint8_t> bytes = container::detail::weld_map_bytes(w);
   // The same bytes tests/web/node_vertex_map.mjs parses in the browser's parser.
-  EXPECT_EQ(bytes, (std::vector<uint8_t>{0b00011000, 0b10, 0, 2, 6}));
+  // Copies 3, 4, 9 of points 0, 2, 6: 2, 0 and 0 back from the newest point before each.
+  EXPECT_EQ(bytes, (std::vector<uint8_t>{0b00011000, 0b10, 2, 0, 0}));
   const container::detail::Weld back = container::detail::parse_weld_map(bytes.data(), bytes.size(), 10, 7, "map");
   EXPECT_EQ(back.point_of_vertex, w.point_of_vertex);
   EXPECT_EQ(back.vertex_of_point, w.vertex_of_point);
@@ -241,13 +242,18 @@ TEST_F(CorruptWeld, BadBufferViewIndex) {
 }
 TEST_F(CorruptWeld, ShortMap) {
   map_view()["byteLength"] = map_view()["byteLength"].get<size_t>() - 1;
-  expect_refused("expected");
+  expect_refused("ends inside the entry");
 }
-TEST_F(CorruptWeld, CopyOfALaterPoint) {
-  // The first copy (vertex 24 or later) made a copy of point 250, which no earlier vertex starts.
+TEST_F(CorruptWeld, CopyOfAPointBeforeTheFirst) {
+  // The first copy (vertex 24: 24 points start before it) made 100 points back.
   const size_t mask = (252 + 7) / 8;
-  map_bytes()[mask] = 250;
+  map_bytes()[mask] = 100;
   expect_refused("points start before it");
+}
+TEST_F(CorruptWeld, EntryNotInItsShortestForm) {
+  const size_t mask = (252 + 7) / 8;
+  map_bytes()[mask] |= 0x80;  // continued by the next entry's byte, 0 (vertex 49: 0 back)
+  expect_refused("weldMap");
 }
 TEST_F(CorruptWeld, VertexZeroMarkedAsCopy) {
   map_bytes()[0] |= 1;

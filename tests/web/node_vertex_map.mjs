@@ -107,8 +107,9 @@ test('a triangle index outside the points', () => {
 });
 
 // The weld map (spec: "Welded vertices"): 10 vertices, of which 3, 4 and 9 are copies of points
-// 0, 2 and 6: 7 points, one byte each; the bytes are what the native encoder writes for it.
-const weldBytes = () => new Uint8Array([0b00011000, 0b10, 0, 2, 6]);
+// 0, 2 and 6, stored as how far back from the newest point (2, 0, 0); the bytes are what the
+// native encoder writes for it (tests/container/weld_test.cpp).
+const weldBytes = () => new Uint8Array([0b00011000, 0b10, 2, 0, 0]);
 function refusesWeld(bytes, vertexCount, pointCount, pattern) {
   assert.throws(() => parseWeldMap(bytes, vertexCount, pointCount),
                 (e) => e instanceof Error && e.message.startsWith('STRATA_morph_compression: weldMap: ') && pattern.test(e.message),
@@ -121,28 +122,32 @@ test('a weld map gives every vertex its point and every point its first vertex',
   assert.deepEqual(Array.from(vertexOfPoint), [0, 1, 2, 5, 6, 7, 8]);
 });
 
-test('two-byte point indices above 256 points', () => {
-  const bytes = new Uint8Array(38 + 2 * 2);  // 300 vertices, 298 points: vertices 299 and 298 copies
+test('a copy 128 or more points back takes two bytes', () => {
+  // 300 vertices, 298 points: vertex 298 copies point 5 (292 back), vertex 299 point 297 (0 back).
+  const bytes = new Uint8Array(38 + 3);
   bytes[37] = 0b1100;
-  bytes.set([0x2c, 0x01, 0x05, 0x00], 38);  // copy of point 300 (refused) then of point 5
-  refusesWeld(bytes, 300, 298, /vertex 298 is a copy of point 300, but only 298 points start before it/);
-  bytes.set([0x29, 0x01], 38);  // point 297
+  bytes.set([0xa4, 0x02, 0x00], 38);
   const w = parseWeldMap(bytes, 300, 298);
-  assert.equal(w.pointOfVertex[298], 297);
-  assert.equal(w.pointOfVertex[299], 5);
+  assert.equal(w.pointOfVertex[298], 5);
+  assert.equal(w.pointOfVertex[299], 297);
+  bytes.set([0xaa, 0x02], 38);  // 298 back: before point 0
+  refusesWeld(bytes, 300, 298, /vertex 298 is a copy of the point 298 back, but only 298 points start before it/);
 });
 
 test('malformed weld maps are refused', () => {
   refusesWeld(new Uint8Array([0]), 10, 10, /1 bytes cannot mark 10 vertices/);
   refusesWeld(weldBytes(), 10, 8, /7 points \(vertices not marked as copies\), the stream has 8/);
-  refusesWeld(weldBytes().subarray(0, 4), 10, 7, /4 bytes, expected 5 for 3 copies/);
+  refusesWeld(weldBytes().subarray(0, 4), 10, 7, /ends inside the entry of vertex 9/);
+  refusesWeld(new Uint8Array([...weldBytes(), 0]), 10, 7, /1 bytes after the last copy's entry/);
+  refusesWeld(new Uint8Array([0b00011000, 0b10, 0x82, 0x00, 0, 0]), 10, 7, /entry of vertex 3 is not in its shortest form/);
+  refusesWeld(new Uint8Array([0b00011000, 0b10, 0x80, 0x80, 0x80, 0x80, 0x80, 0x01, 0, 0]), 10, 7, /longer than 5 bytes/);
   const beyond = weldBytes();
   beyond[1] |= 0b100;  // vertex 10 of 10
   refusesWeld(beyond, 10, 6, /bits set beyond the last vertex/);
   const forward = weldBytes();
-  forward[4] = 7;  // vertex 9 a copy of a point not started yet
-  refusesWeld(forward, 10, 7, /vertex 9 is a copy of point 7, but only 7 points start before it/);
-  refusesWeld(new Uint8Array([1, 0]), 1, 0, /vertex 0 is a copy of point 0, but only 0 points start before it|the stream has 0/);
+  forward[2] = 3;  // vertex 3: 3 back from point 2 is before point 0
+  refusesWeld(forward, 10, 7, /vertex 3 is a copy of the point 3 back, but only 3 points start before it/);
+  refusesWeld(new Uint8Array([1, 0]), 1, 0, /vertex 0 is a copy of the point 0 back, but only 0 points start before it/);
 });
 
 console.log(`${passed} passed`);
