@@ -44,11 +44,30 @@ std::vector<float> viewer_frames(const std::vector<float>& decoded, const detail
   return out;
 }
 
+// The error bound as it holds for what a viewer shows: the stream's bound on the grid values
+// g * step, plus their rounding to binary32 (at most half an ulp of the largest coordinate, and
+// the binary64 product's own rounding, far below the other half ulp), plus how far base + delta
+// moves a coordinate from its decoded value (measured: target_delta makes it 0 almost everywhere).
+// (Per point: every glTF vertex a viewer shows is its point's base + delta.)
+double shown_error_bound(double stream_bound, const std::vector<float>& decoded, size_t values_per_frame) {
+  float largest = 0;
+  double moved = 0;
+  for (size_t i = 0; i < decoded.size(); ++i) {
+    largest = std::max(largest, std::abs(decoded[i]));
+    const float base = decoded[i % values_per_frame];
+    const float shown = base + detail::target_delta(base, decoded[i]);
+    moved = std::max(moved, std::abs(double(shown) - double(decoded[i])));
+  }
+  const double ulp = double(std::nextafter(largest, std::numeric_limits<float>::infinity())) - double(largest);
+  return stream_bound + ulp + moved;
+}
+
 struct Encoded {
   EncodeOptions options;  // what the stream was coded with (the searched step among them)
   Stream stream;
   std::vector<float> decoded;  // all frames as the stream decodes them
   ErrorMetrics metrics;        // of what a viewer shows (base + delta) against the original
+  double shown_error_bound = 0;  // what the metrics' max_abs is guaranteed to stay within
 };
 
 // What a primitive's stream codes: the sequence of its points (the glTF vertices themselves
@@ -67,6 +86,7 @@ Encoded run_codec(const CodedSequence& s, const Layers& layers, const EncodeOpti
   e.decoded = decode_sequence(e.stream, layers, e.stream.header.layer_count, std::numeric_limits<uint64_t>::max());
   std::vector<float> shown = viewer_frames(e.decoded, s.weld, s.original.frame_count());
   e.metrics = compare_positions(s.original.positions.data(), shown.data(), s.original.vertex_count, s.original.frame_count());
+  e.shown_error_bound = shown_error_bound(e.stream.header.error_bound, e.decoded, size_t(s.weld.point_count) * 3);
   return e;
 }
 
@@ -127,24 +147,6 @@ Encoded search_step(const CodedSequence& s, const Layers& layers, const Containe
   return best;
 }
 
-// Takes over the accessor `slot` refers to for one user: the accessor itself when nothing else
-// references it, else a copy (so a shared accessor keeps its data for its other users).
-int own(gltf::Document& doc, std::vector<int>& refs, const json& slot, const std::string& where) {
-  const size_t index = index_value(slot, refs.size(), where);  // refs has one entry per accessor
-  if (refs[index] <= 1) return int(index);
-  --refs[index];
-  json copy = doc.json["accessors"][index];
-  doc.json["accessors"].push_back(copy);
-  refs.push_back(1);
-  return int(doc.json["accessors"].size() - 1);
-}
-
-int new_accessor(gltf::Document& doc, std::vector<int>& refs, int component_type, size_t count, const char* type) {
-  doc.json["accessors"].push_back({{"componentType", component_type}, {"count", count}, {"type", type}});
-  refs.push_back(1);
-  return int(doc.json["accessors"].size() - 1);
-}
-
 int quantization_bits(const std::string& name) {
   if (name == "NORMAL") return 12;
   if (name.compare(0, 9, "TEXCOORD_") == 0) return 14;
@@ -188,23 +190,23 @@ std::vector<uint32_t> primitive_indices(const gltf::Document& input, const json&
 
 // Gives the primitive its KHR_draco_mesh_compression object and strips the data of the accessors
 // Draco now carries (indices and the listed attributes).
-void attach_draco(gltf::Document& doc, std::vector<int>& refs, json& prim, const detail::DracoMesh& draco,
+void attach_draco(gltf::Document& doc, std::vector<size_t>& refs, json& prim, const detail::DracoMesh& draco,
                   const std::vector<detail::DracoAttribute>& attributes, size_t index_count, uint32_t vertex_count) {
   json ext = {{"bufferView", gltf::add_buffer_view(doc, draco.bytes.data(), draco.bytes.size(), 0)},
               {"attributes", json::object()}};
   for (size_t i = 0; i < attributes.size(); ++i) {
-    int acc = own(doc, refs, prim["attributes"][attributes[i].name], "attributes." + attributes[i].name);
+    int acc = detail::own_accessor(doc, refs, prim["attributes"][attributes[i].name], "attributes." + attributes[i].name);
     prim["attributes"][attributes[i].name] = acc;
     detail::strip_data(doc.json["accessors"][size_t(acc)]);
     ext["attributes"][attributes[i].name] = draco.unique_ids[i];
   }
   if (prim.contains("indices")) {
-    int acc = own(doc, refs, prim["indices"], "indices");
+    int acc = detail::own_accessor(doc, refs, prim["indices"], "indices");
     prim["indices"] = acc;
     detail::strip_data(doc.json["accessors"][size_t(acc)]);
   } else {
     int type = vertex_count < 255 ? 5121 : vertex_count < 65535 ? 5123 : 5125;
-    prim["indices"] = new_accessor(doc, refs, type, index_count, "SCALAR");
+    prim["indices"] = detail::new_accessor(doc, refs, type, index_count, "SCALAR");
   }
   prim["extensions"][kDracoName] = ext;
 }
@@ -213,7 +215,7 @@ std::string frame_order_name(uint32_t group_size) {
   return group_size == 1 ? "lopc" : group_size == 2 ? "lbpc" : "hier";
 }
 
-void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs,
+void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vector<size_t>& refs,
                       const gltf::SequencePrimitive& sp, const ContainerOptions& options, PrimitiveReport& report) {
   json& prim = doc.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
   const json& in_prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
@@ -269,7 +271,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   ext["vertexCount"] = h.vertex_count;  // the stream's points
   ext["frameCount"] = F;
   ext["layerCount"] = h.layer_count;
-  ext["step"] = h.step;
+  ext["step"] = quantization_step(h);
   ext["frameOrder"] = frame_order_name(h.group_size);
   ext["groupSize"] = h.group_size;
   ext["keyframeInterval"] = h.keyframe_interval;
@@ -284,7 +286,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   // POSITION: no data; the decoder fills it with frame 0 of the stream. Exact min/max of that
   // (over the points: every point is some glTF vertex's position).
   const size_t per_frame = size_t(W) * 3;
-  int pos = own(doc, refs, prim["attributes"]["POSITION"], where + ".attributes.POSITION");
+  int pos = detail::own_accessor(doc, refs, prim["attributes"]["POSITION"], where + ".attributes.POSITION");
   prim["attributes"]["POSITION"] = pos;
   json& pa = doc.json["accessors"][size_t(pos)];
   detail::strip_data(pa);
@@ -300,8 +302,8 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
     json t = in_prim["targets"][k - 1];
     t.erase("NORMAL");
     t.erase("TANGENT");
-    int acc = t.contains("POSITION") ? own(doc, refs, t["POSITION"], where + ".targets.POSITION")
-                                     : new_accessor(doc, refs, 5126, V, "VEC3");
+    int acc = t.contains("POSITION") ? detail::own_accessor(doc, refs, t["POSITION"], where + ".targets.POSITION")
+                                     : detail::new_accessor(doc, refs, 5126, V, "VEC3");
     t["POSITION"] = acc;
     for (size_t i = 0; i < per_frame; ++i) delta[i] = detail::target_delta(e.decoded[i], e.decoded[k * per_frame + i]);
     json& ta = doc.json["accessors"][size_t(acc)];
@@ -319,8 +321,9 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
   report.points = W;
   report.frames = uint32_t(F);
   report.layers = h.layer_count;
-  report.step = h.step;
-  report.error_bound = h.error_bound;  // the stream's own guarantee
+  report.step = quantization_step(h);
+  report.error_bound = e.shown_error_bound;
+  report.stream_error_bound = h.error_bound;
   report.kg = e.metrics.kg;
   report.max_abs = e.metrics.max_abs;
   report.draco_bytes = draco.bytes.size();
@@ -334,7 +337,7 @@ void encode_primitive(const gltf::Document& input, gltf::Document& doc, std::vec
 // that its error stays within `bound`. Returns nothing (primitive untouched) when Draco cannot
 // carry it.
 std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, gltf::Document& doc,
-                                                   std::vector<int>& refs, size_t m, size_t p, double bound) {
+                                                   std::vector<size_t>& refs, size_t m, size_t p, double bound) {
   const json& in_prim = input.json["meshes"][m]["primitives"][p];
   if (!in_prim.contains("attributes") || !in_prim["attributes"].contains("POSITION")) return {};
   std::string where = input.name + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
@@ -397,7 +400,7 @@ std::optional<StaticPrimitiveReport> encode_static(const gltf::Document& input, 
 // A weights output accessor whose every keyframe is all zeros or has exactly one weight of 1
 // (the rest 0) becomes sparse: the zeros need no bytes. Returns the bytes saved (0: unchanged).
 // `output`: the sampler's output member, an accessor of the input.
-bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vector<int>& refs, const json& output_slot,
+bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vector<size_t>& refs, const json& output_slot,
                      uint64_t* before, uint64_t* after) {
   const int output = int(index_value(output_slot, array_size(input.json, "accessors", input.name), input.name + ": sampler output"));
   const json& a = input.json["accessors"][size_t(output)];
@@ -414,7 +417,7 @@ bool compact_weights(const gltf::Document& input, gltf::Document& doc, std::vect
   int type = w.size() <= 256 ? 5121 : w.size() <= 65536 ? 5123 : 5125;
   size_t isize = detail::component_size(type);
   if (ones.size() * (isize + 4) * 2 >= w.size() * 4) return false;  // not worth it
-  int acc = own(doc, refs, output_slot, input.name + ": sampler output");
+  int acc = detail::own_accessor(doc, refs, output_slot, input.name + ": sampler output");
   json& out = doc.json["accessors"][size_t(acc)];
   detail::strip_data(out);
   *before += w.size() * 4;
@@ -455,8 +458,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
   result.document = input;
   gltf::Document& doc = result.document;
   // How many places use each accessor, so that a shared one is copied before it is changed.
-  const std::vector<size_t> reference_counts = gltf::accessor_reference_counts(doc.json);
-  std::vector<int> refs(reference_counts.begin(), reference_counts.end());
+  std::vector<size_t> refs = gltf::accessor_reference_counts(doc.json);
 
   for (const gltf::SequencePrimitive& sp : sequences) {
     const json& prim = input.json["meshes"][size_t(sp.mesh)]["primitives"][size_t(sp.primitive)];
@@ -478,7 +480,7 @@ EncodeResult encode_document(const gltf::Document& input, const ContainerOptions
 
   // The error bound static primitives get: the finest of the animated ones, or the -q/--step rule.
   double bound = std::numeric_limits<double>::infinity();
-  for (const auto& r : result.primitives) bound = std::min(bound, r.error_bound);
+  for (const auto& r : result.primitives) bound = std::min(bound, r.stream_error_bound);
   if (options.compress_static && doc.json.contains("meshes")) {
     for (size_t m = 0; m < doc.json["meshes"].size(); ++m) {
       const json& mesh = input.json["meshes"][m];

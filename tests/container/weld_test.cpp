@@ -78,7 +78,7 @@ void expect_every_vertex_back(const MeshSequence& original, const std::vector<fl
   ASSERT_EQ(d.vertex_count, original.vertex_count);
   ASSERT_EQ(d.frame_count(), original.frame_count());
   const ErrorMetrics m = compare_sequences(original, d);
-  EXPECT_LE(m.max_abs, c.report.error_bound * (1 + 1e-6) + 1e-6) << "some glTF vertex is off its trajectory";
+  EXPECT_LE(m.max_abs, c.report.error_bound) << "some glTF vertex is off its trajectory";
   EXPECT_NEAR(m.kg, c.report.kg, 1e-5 * c.report.kg) << "the encoder measured the error on the glTF vertices";
   const json& prim = decoded.json["meshes"][0]["primitives"][0];
   const std::vector<float> got = gltf::read_accessor_floats(decoded, prim["attributes"]["TEXCOORD_0"].get<int>());
@@ -101,7 +101,7 @@ TEST(Weld, TriangleSoupCodesItsSurfaceOnce) {
   EXPECT_GE(welded.report.layers, 3u);
   EXPECT_EQ(split.report.layers, 1u);
   // The same step, so the same error bound; far fewer bytes.
-  EXPECT_EQ(welded.report.error_bound, split.report.error_bound);
+  EXPECT_EQ(welded.report.stream_error_bound, split.report.stream_error_bound);
   EXPECT_LT(welded.file_bytes * 2, split.file_bytes) << welded.file_bytes << " vs " << split.file_bytes;
   expect_every_vertex_back(soup, uv, welded);
   expect_every_vertex_back(soup, uv, split);
@@ -133,7 +133,7 @@ TEST(Weld, UvSeamCopiesAndUnreferencedVerticesComeBack) {
   // 10 seam copies and the copy of vertex 5 are welded; the lone vertex is a point of its own.
   EXPECT_EQ(welded.report.vertices, 25u * 10u + 2u);
   EXPECT_EQ(welded.report.points, 24u * 10u + 1u);
-  EXPECT_EQ(welded.report.error_bound, split.report.error_bound);
+  EXPECT_EQ(welded.report.stream_error_bound, split.report.stream_error_bound);
   EXPECT_LT(welded.file_bytes, split.file_bytes) << welded.file_bytes << " vs " << split.file_bytes;
   expect_every_vertex_back(seam, uv, welded);
 
