@@ -61,7 +61,7 @@ strata_part(strata_entropy entropy DECODER)
 strata_part(strata_codec_decoder codec DECODER FILES decoder.cpp stream.cpp predictors.cpp quantizer.cpp frame_order.cpp)
 strata_part(strata_gltf_reader gltf DECODER FILES parse.cpp accessor.cpp base64.cpp draco.cpp meshopt.cpp sequence.cpp
   LINK ${json} draco::draco meshoptimizer::meshoptimizer)
-strata_part(strata_container_reader container DECODER FILES extension.cpp normals.cpp util.cpp LINK ${json})
+strata_part(strata_container_reader container DECODER FILES extension.cpp normals.cpp util.cpp weld.cpp LINK ${json})
 strata_part(strata_loader loader DECODER LINK ${json})
 
 # The rest.

@@ -64,3 +64,45 @@ export function mapPointsToVertices(geometry, vertexCount) {
     geometry.setIndex(new BufferAttribute(out, 1));
   }
 }
+
+// The weld map (spec: "Welded vertices"): `bytes` is the weldMap bufferView, `vertexCount` the
+// primitive's glTF vertices, `pointCount` the stream header's vertex count. Returns
+// { pointOfVertex (vertexCount entries), vertexOfPoint (each point's first glTF vertex) }; every
+// value is checked as the spec says (a malformed map is an Error, never a wrong mesh).
+export function parseWeldMap(bytes, vertexCount, pointCount) {
+  const maskBytes = Math.ceil(vertexCount / 8);
+  if (!Number.isInteger(vertexCount) || vertexCount < 1) fail(`weldMap: bad vertex count ${vertexCount}`);
+  if (bytes.length < maskBytes) fail(`weldMap: ${bytes.length} bytes cannot mark ${vertexCount} vertices`);
+  const isCopy = (v) => (bytes[v >> 3] >> (v & 7)) & 1;
+  let copies = 0;
+  for (let v = 0; v < vertexCount; ++v) copies += isCopy(v);
+  if (vertexCount % 8 !== 0 && (bytes[maskBytes - 1] >> (vertexCount % 8)) !== 0) fail('weldMap: bits set beyond the last vertex');
+  if (vertexCount - copies !== pointCount) {
+    fail(`weldMap: ${vertexCount - copies} points (vertices not marked as copies), the stream has ${pointCount}`);
+  }
+  const pointOfVertex = new Uint32Array(vertexCount);
+  const vertexOfPoint = new Uint32Array(pointCount);
+  let points = 0;
+  let at = maskBytes;
+  for (let v = 0; v < vertexCount; ++v) {
+    if (!isCopy(v)) {
+      vertexOfPoint[points] = v;
+      pointOfVertex[v] = points++;
+      continue;
+    }
+    // How far back from the newest point: LEB128 in its shortest form, at most 5 bytes.
+    let back = 0;
+    for (let k = 0; ; ++k) {
+      if (at >= bytes.length) fail(`weldMap: ends inside the entry of vertex ${v}`);
+      if (k >= 5) fail(`weldMap: the entry of vertex ${v} is longer than 5 bytes`);
+      const byte = bytes[at++];
+      if (k > 0 && byte === 0) fail(`weldMap: the entry of vertex ${v} is not in its shortest form`);
+      back += (byte & 0x7f) * 2 ** (7 * k);
+      if ((byte & 0x80) === 0) break;
+    }
+    if (back >= points) fail(`weldMap: vertex ${v} is a copy of the point ${back} back, but only ${points} points start before it`);
+    pointOfVertex[v] = points - 1 - back;
+  }
+  if (at !== bytes.length) fail(`weldMap: ${bytes.length - at} bytes after the last copy's entry`);
+  return { pointOfVertex, vertexOfPoint };
+}

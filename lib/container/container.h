@@ -45,6 +45,10 @@ struct ContainerOptions {
   // Code animated primitives' connectivity with Draco edgebreaker plus a vertex map where that
   // gives the primitive back exactly and is smaller than sequential (spec: "Vertex order").
   bool edgebreaker = true;
+  // Code the glTF vertices whose positions are bit-equal in every frame (split copies of a seam
+  // or a triangle soup) as one point of the stream, with a weld map back to the vertices (spec:
+  // "Welded vertices"). Off: every vertex is coded (the copies through the stream's copy table).
+  bool weld = true;
   // Also code primitives without morph targets with KHR_draco_mesh_compression.
   bool compress_static = true;
   // Store a weights animation output that is exactly one-hot (the mesh-sequence pattern: one
@@ -95,6 +99,7 @@ struct PrimitiveReport {
   int mesh = -1;
   int primitive = -1;
   uint32_t vertices = 0;
+  uint32_t points = 0;       // distinct trajectories the stream codes (vertices when none is welded)
   uint32_t frames = 0;
   uint32_t layers = 0;
   double step = 0;           // the quantization step d (codec::quantization_step: 2 x the stream's bound)
@@ -106,6 +111,7 @@ struct PrimitiveReport {
   uint64_t draco_sequential_bytes = 0;  // what sequential coding needed (0: it failed)
   bool edgebreaker = false;  // edgebreaker + vertex map (else sequential)
   uint64_t header_bytes = 0;
+  uint64_t weld_map_bytes = 0;  // the weldMap bufferView (0: no vertex welded)
   std::vector<uint64_t> layer_bytes;
   int search_steps = 0;      // encoder runs of the target_kg search (0 without it)
   NormalsReport normals;
@@ -182,6 +188,8 @@ struct CompressedInfo {
   StreamHeader header;
   uint64_t header_bytes = 0;
   std::vector<uint64_t> layer_bytes;
+  uint64_t weld_map_bytes = 0;  // 0: no weldMap (every glTF vertex is a point of the stream)
+  uint64_t vertex_count = 0;    // glTF vertices (the header's vertex count is the stream's points)
 };
 // Every compressed primitive, each extension checked (parse_extension). Throws Error when the
 // streams (header and layer bufferViews) of two primitives share bytes: each stream belongs to one

@@ -44,13 +44,14 @@ std::vector<std::string> accessor_roles(const json& root) {
     if (!r.empty() && r != role) mixed[slot->get<size_t>()] = true;
     r = role;
   };
-  for (const auto& [role, path] : std::vector<std::pair<std::string, std::string>>{
+  // (A pair, not a structured binding: C++17 lambdas cannot capture bindings, and clang refuses.)
+  for (const auto& role_path : std::vector<std::pair<std::string, std::string>>{
            {"attribute", "/meshes/*/primitives/*/attributes/*"},
            {"index", "/meshes/*/primitives/*/indices"},
            {"target", "/meshes/*/primitives/*/targets/*/*"},
            {"skin", "/skins/*/inverseBindMatrices"},
            {"instancing", "/nodes/*/extensions/EXT_mesh_gpu_instancing/attributes/*"}})
-    detail::walk(root, detail::split_path(path), 0, [&](const json& v) { use(&v, role); });
+    detail::walk(root, detail::split_path(role_path.second), 0, [&](const json& v) { use(&v, role_path.first); });
   if (const json* animations = member(root, "animations"); animations && animations->is_array())
     for (const json& anim : *animations) {
       const json* samplers = member(anim, "samplers");

@@ -232,8 +232,7 @@ TEST(Parity, BlendShapeFileIsNotLargerThanGltfpack) {
 // kept honest).
 TEST_F(ContainerCli, GltfSamplesAndSequencesAreNotLargerThanGltfpack) {
   const std::map<std::string, std::string> still_over = {
-      {"AnimatedMorphSphere", "1876 vertices at 481 positions: the copy table and the welded coding (issue 15, split vertices)"},
-      {"RobotExpressive", "stream copy table (split vertices) and JSON"},
+      {"RobotExpressive", "JSON (node names and extras kept, 82 KB against gltfpack's 62 KB): 153,456 B against 140,852"},
   };
   const std::vector<std::string> files = {
       "gltf-samples/AnimatedMorphCube/AnimatedMorphCube.gltf", "gltf-samples/AnimatedMorphSphere/AnimatedMorphSphere.gltf",

@@ -253,6 +253,8 @@ try {
       check(summary.animations >= 1, `${label}: ${summary.animations} animation(s) for AnimationMixer`);
       if (summary.primitives.length === 0) continue;
       speed(label, summary.primitives[0]);
+      const points = summary.primitives[0].pointCount;
+      if (points !== undefined) console.log(`     ${label}: welded, ${g.vertexCount} vertices show ${points} stream points`);
       await checkGeometry(page, label, reference, g.vertexCount, g.frameCount);
       if (g.normals) await checkGeometry(page, label, floatsOf(path.join(dir, g.normals)), g.vertexCount, g.frameCount, 'NORMAL');
       if (worker === '0') await checkFramesInView(page, label, g.frameCount);

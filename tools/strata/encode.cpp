@@ -28,6 +28,7 @@ struct EncodeArgs {
   CodecFlags codec;
   bool keep_static = false;
   bool sequential = false;
+  bool no_weld = false;
   bool dense_weights = false;
   std::string normals = "auto";  // --normals keep|regenerate|auto
   bool no_meshopt = false;
@@ -88,6 +89,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
   o.target_kg = a.codec.target_kg;
   o.compress_static = !a.keep_static;
   o.edgebreaker = !a.sequential;
+  o.weld = !a.no_weld;
   o.compact_weights = !a.dense_weights;
   o.normals = a.normals == "keep" ? container::NormalsMode::kKeep
               : a.normals == "regenerate" ? container::NormalsMode::kRegenerate
@@ -138,7 +140,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
     j["primitives"] = nlohmann::json::array();
     for (const auto& p : r.primitives)
       j["primitives"].push_back({{"mesh", p.mesh}, {"primitive", p.primitive}, {"vertices", p.vertices},
-                                 {"frames", p.frames}, {"layers", p.layers}, {"step", p.step},
+                                 {"points", p.points}, {"weld_map_bytes", p.weld_map_bytes}, {"frames", p.frames}, {"layers", p.layers}, {"step", p.step},
                                  {"error_bound", p.error_bound}, {"kg", p.kg}, {"max_abs", p.max_abs},
                                  {"draco_bytes", p.draco_bytes}, {"draco_sequential_bytes", p.draco_sequential_bytes},
                                  {"draco_coding", p.edgebreaker ? "edgebreaker+vertex map" : "sequential"},
@@ -161,8 +163,11 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
     for (const auto& p : r.primitives) {
       uint64_t stream = p.header_bytes;
       for (uint64_t b : p.layer_bytes) stream += b;
-      std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": " << p.vertices << " vertices, " << p.frames
-                << " frames, " << p.layers << " layers, step " << p.step << ", Draco " << p.draco_bytes << " B (" << (p.edgebreaker ? "edgebreaker" : "sequential") << "), stream "
+      std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": " << p.vertices << " vertices"
+                << (p.points < p.vertices ? " (" + std::to_string(p.points) + " distinct trajectories, weld map " +
+                                                std::to_string(p.weld_map_bytes) + " B)"
+                                          : std::string())
+                << ", " << p.frames << " frames, " << p.layers << " layers, step " << p.step << ", Draco " << p.draco_bytes << " B (" << (p.edgebreaker ? "edgebreaker" : "sequential") << "), stream "
                 << stream << " B, KG " << fixed(p.kg, 4) << ", max error " << p.max_abs << " (bound " << p.error_bound
                 << ")" << (p.search_steps ? ", " + std::to_string(p.search_steps) + " search runs" : std::string())
                 << "\n    " << normals_line(p.normals) << "\n";
@@ -196,6 +201,8 @@ void add_encode_command(CLI::App& app) {
   cmd->add_option("input", args->input, "input .glb or .gltf")->required();
   cmd->add_option("-o,--output", args->output, "output .glb or .gltf")->required();
   args->codec.add_to(*cmd);
+  cmd->add_flag("--no-weld", args->no_weld,
+                "code every glTF vertex in the stream, also split copies with the same trajectory (default: each distinct trajectory once, with a weld map)");
   cmd->add_flag("--sequential", args->sequential,
                 "code connectivity with Draco's sequential encoding only (default: edgebreaker + vertex map where exact and smaller)");
   cmd->add_flag("--keep-static", args->keep_static, "leave primitives without morph targets uncompressed (default: KHR_draco, lossy: POSITION quantized within the animated primitives' error bound or the --bits/--step rule)");
