@@ -521,6 +521,8 @@ def main():
     seek_results(a)
     lines += ["", "WebAssembly decoder throughput against the native decoder: [web.md](web.md).",
               "", "Random access (key-frame interval against bytes and cold-seek time): [seek.md](seek.md).",
+              "", "Welded split vertices (`scripts/welding.py`): [welding.md](welding.md); authored normals and tangents "
+              "(`scripts/normals-results.py`): [normals.md](normals.md).",
               "", "Speed experiments, landed and not, and what the targets would take: [speed-experiments.md](speed-experiments.md)."]
     with open(os.path.join(a.out, "README.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
