@@ -279,7 +279,8 @@ TEST_F(ContainerCli, StepMeansTheSameEverywhere) {
   EXPECT_EQ(compressed, encoded["primitives"].size());
   Result d = run("decode --json " + path("c.glb") + " -o " + path("d.glb"));
   ASSERT_EQ(d.code, 0) << d.err;
-  for (const auto& p : nlohmann::json::parse(d.out)["primitives"]) EXPECT_DOUBLE_EQ(p["step"].get<double>(), step);
+  const nlohmann::json decoded = nlohmann::json::parse(d.out);  // kept: a loop over a temporary's member dangles
+  for (const auto& p : decoded["primitives"]) EXPECT_DOUBLE_EQ(p["step"].get<double>(), step);
 }
 
 // decode says what it wrote: one line (input -> output, bytes of every file, vertices, frames,
