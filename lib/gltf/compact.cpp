@@ -1,11 +1,16 @@
-// compact_document (compact.h): quantize keyframes, share inputs, gather bufferViews, request meshopt.
+// compact_document (compact.h): quantize keyframes, share sampler accessors, trim bounds, gather
+// bufferViews, request meshopt.
 #include "gltf/compact.h"
 
 #include <meshoptimizer.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <tuple>
+#include <utility>
 #include <map>
 #include <string>
 #include <vector>
@@ -206,35 +211,6 @@ void drop_default_interpolation(json& root) {
         if (s.is_object() && s.value("interpolation", json()) == "LINEAR") s.erase("interpolation");
 }
 
-// Points every sampler input at the first accessor with the same type and bytes.
-size_t share_inputs(Document& doc, const std::vector<std::string>& roles) {
-  std::map<std::string, size_t> first;  // type + bytes -> accessor
-  std::vector<int64_t> replace(roles.size(), -1);
-  std::vector<bool> removable(roles.size(), false);
-  for (size_t i = 0; i < roles.size(); ++i) {
-    const json& a = doc.json["accessors"][i];
-    if (roles[i] != "input" || a.contains("sparse") || !a.contains("bufferView")) continue;
-    const AccessorInfo info = accessor_info(doc, int(i));
-    std::vector<float> values = read_accessor_floats(doc, int(i));
-    std::string key = std::to_string(info.component_type) + a.value("type", "") + (info.normalized ? "n" : "") + ":";
-    key.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
-    auto [it, fresh] = first.emplace(key, i);
-    if (!fresh) replace[i] = int64_t(it->second), removable[i] = true;
-  }
-  size_t shared = 0;
-  if (json* animations = doc.json.contains("animations") ? &doc.json["animations"] : nullptr; animations && animations->is_array())
-    for (json& anim : *animations)
-      if (anim.contains("samplers") && anim["samplers"].is_array())
-        for (json& s : anim["samplers"])
-          if (s.contains("input") && detail::is_index(s["input"]) && s["input"].get<uint64_t>() < replace.size() &&
-              replace[s["input"].get<size_t>()] >= 0) {
-            s["input"] = replace[s["input"].get<size_t>()];
-            ++shared;
-          }
-  remove_unreferenced_accessors(doc, removable);
-  return shared;
-}
-
 // Tightly packed elements of an accessor (elem bytes each) from its bufferView.
 std::vector<uint8_t> element_bytes(const Document& doc, const json& a, size_t count, size_t elem) {
   const json& view = doc.json["bufferViews"][a["bufferView"].get<size_t>()];
@@ -244,6 +220,90 @@ std::vector<uint8_t> element_bytes(const Document& doc, const json& a, size_t co
   std::vector<uint8_t> out(count * elem);
   for (size_t i = 0; i < count; ++i) std::memcpy(out.data() + i * elem, src + i * stride, elem);
   return out;
+}
+
+// Points every sampler input at the first input, and every sampler output at the first output of the
+// same animated path, with the same type and bytes. (Exporters write one copy of the times per
+// channel, and a constant track per clip and target: RobotExpressive's 14 clips each hold three
+// all-zero weights tracks, accessors without a bufferView.) Returns {inputs, outputs} shared.
+std::pair<size_t, size_t> share_sampler_accessors(Document& doc, const std::vector<std::string>& roles) {
+  std::map<std::string, size_t> first;  // role, type and bytes -> accessor
+  std::vector<int64_t> replace(roles.size(), -1);
+  std::vector<bool> removable(roles.size(), false);
+  for (size_t i = 0; i < roles.size(); ++i) {
+    const json& a = doc.json["accessors"][i];
+    const bool sampler = roles[i] == "input" || roles[i].compare(0, 7, "output:") == 0;
+    if (!sampler || a.contains("sparse")) continue;
+    const AccessorInfo info = accessor_info(doc, int(i));
+    std::string key = roles[i] + ":" + std::to_string(info.component_type) + a.value("type", "") +
+                      (info.normalized ? "n" : "") + ":" + std::to_string(info.count) + ":";
+    if (info.buffer_view < 0) {
+      key += "zeros";
+    } else {
+      const std::vector<uint8_t> bytes =
+          element_bytes(doc, a, info.count, component_bytes(info.component_type) * size_t(info.components));
+      key.append(bytes.begin(), bytes.end());
+    }
+    auto [it, fresh] = first.emplace(std::move(key), i);
+    if (!fresh) replace[i] = int64_t(it->second), removable[i] = true;
+  }
+  std::pair<size_t, size_t> shared{0, 0};
+  if (json* animations = doc.json.contains("animations") ? &doc.json["animations"] : nullptr; animations && animations->is_array())
+    for (json& anim : *animations)
+      if (anim.contains("samplers") && anim["samplers"].is_array())
+        for (json& s : anim["samplers"])
+          for (const char* slot : {"input", "output"})
+            if (s.contains(slot) && detail::is_index(s[slot]) && s[slot].get<uint64_t>() < replace.size() &&
+                replace[s[slot].get<size_t>()] >= 0) {
+              s[slot] = replace[s[slot].get<size_t>()];
+              ++(slot[0] == 'i' ? shared.first : shared.second);
+            }
+  remove_unreferenced_accessors(doc, removable);
+  return shared;
+}
+
+// Removes the min and max that the glTF spec does not require (it requires them of POSITION
+// attributes and targets and of sampler inputs): elsewhere they restate the data, and in a file
+// of many small accessors they are a large part of the JSON (RobotExpressive: 5 KB of inverse bind
+// matrix, normal, index and keyframe bounds). Accessors of unknown or mixed use keep theirs.
+size_t drop_optional_bounds(json& root, const std::vector<std::string>& roles) {
+  std::vector<bool> required(roles.size(), false);
+  for (const char* path : {"/meshes/*/primitives/*/attributes/POSITION", "/meshes/*/primitives/*/targets/*/POSITION"})
+    detail::walk(root, detail::split_path(path), 0, [&](const json& v) {
+      if (detail::is_index(v) && v.get<uint64_t>() < required.size()) required[v.get<size_t>()] = true;
+    });
+  size_t dropped = 0;
+  for (size_t i = 0; i < roles.size(); ++i) {
+    json& a = root["accessors"][i];
+    if (required[i] || roles[i].empty() || roles[i] == "input" || !a.is_object()) continue;
+    dropped += a.erase("min") + a.erase("max") > 0 ? 1 : 0;
+  }
+  return dropped;
+}
+
+// Writes the bounds of float accessors with the fewest digits that still read back as the same
+// binary32 value (0.8204300403594971 becomes 0.82043004), as gltfpack does: the data are binary32,
+// so a reader compares in binary32 and nothing changes. Values that are not binary32 (a bound
+// written by hand) are left as they are.
+void shorten_float_bounds(json& root) {
+  const json* accessors = member(root, "accessors");
+  if (!accessors || !accessors->is_array()) return;
+  for (json& a : root["accessors"]) {
+    if (!a.is_object() || a.value("componentType", 0) != 5126) continue;
+    for (const char* bound : {"min", "max"}) {
+      if (!a.contains(bound) || !a[bound].is_array()) continue;
+      for (json& v : a[bound]) {
+        if (!v.is_number_float()) continue;
+        const double d = v.get<double>();
+        if (!(std::abs(d) <= double(std::numeric_limits<float>::max())) || double(float(d)) != d) continue;
+        char text[48];
+        const std::to_chars_result printed = std::to_chars(text, text + sizeof(text), float(d));  // shortest
+        double shortest = 0;
+        if (printed.ec != std::errc() || std::from_chars(text, printed.ptr, shortest).ec != std::errc()) continue;
+        if (float(shortest) == float(d)) v = shortest;
+      }
+    }
+  }
 }
 
 // Gathers the accessors of one role and element size into one bufferView each, with a meshopt
@@ -327,8 +387,10 @@ CompactReport compact_document(Document& doc, const CompactOptions& options) {
     quantize_output(doc, i, roles[i].substr(7), options, report);
   }
   drop_default_interpolation(doc.json);
-  report.shared_inputs = share_inputs(doc, roles);
+  std::tie(report.shared_inputs, report.shared_outputs) = share_sampler_accessors(doc, roles);
   roles = accessor_roles(doc.json);  // renumbered by the removal
+  report.dropped_bounds = drop_optional_bounds(doc.json, roles);
+  shorten_float_bounds(doc.json);
   report.gathered_views = gather(doc, roles);
   return report;
 }

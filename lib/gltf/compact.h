@@ -1,7 +1,8 @@
 // The data a document carries besides its meshes' compressed geometry (animation keyframes,
 // skins, attributes and indices Draco does not hold), made as small as gltfpack -cc makes it:
-// keyframes quantized as gltfpack quantizes them, identical sampler inputs shared, the accessors
-// of one kind gathered into one bufferView, and each such bufferView given an
+// keyframes quantized as gltfpack quantizes them, identical sampler inputs and outputs shared,
+// min/max kept only where the spec requires them and written with binary32's shortest digits,
+// the accessors of one kind gathered into one bufferView, and each such bufferView given an
 // EXT_meshopt_compression request (document.h) that write_document carries out.
 #pragma once
 
@@ -23,6 +24,8 @@ struct CompactOptions {
 struct CompactReport {
   size_t quantized_outputs = 0;  // sampler outputs quantized
   size_t shared_inputs = 0;      // sampler inputs replaced by an identical earlier one
+  size_t shared_outputs = 0;     // sampler outputs replaced by an identical earlier one (same path)
+  size_t dropped_bounds = 0;     // accessors whose optional min/max were removed
   size_t gathered_views = 0;     // bufferViews with a compression request
   double rotation_error = 0;     // largest quaternion component change (sign of q chosen best)
   double translation_error = 0;  // largest change of a translation coordinate

@@ -281,22 +281,29 @@ TEST(Container, VertexNormalsShareSeams) {
 // JSON of `a` and `b` equal apart from accessors, bufferViews, buffers, the declarations and the
 // compressed primitives' attributes/indices/targets/extensions. Animation inputs and skins'
 // inverse bind matrices compare by the accessor they name (its JSON without its bufferView):
-// pruning the accessors the encoder stopped using renumbers the rest.
+// pruning the accessors the encoder stopped using renumbers the rest. Bounds compare as binary32
+// (the encoder writes them with binary32's shortest digits) and only where the spec requires them
+// (the encoder drops the inverse bind matrices' ones).
 void expect_same_apart_from_geometry(json a, json b) {
   for (json* j : {&a, &b}) {
-    auto resolve = [&](json& reference) {
+    auto resolve = [&](json& reference, bool bounds) {
       if (!reference.is_number_integer() || !j->contains("accessors")) return;
       json accessor = (*j)["accessors"].at(reference.get<size_t>());
       accessor.erase("bufferView");
       accessor.erase("byteOffset");
+      for (const char* bound : {"min", "max"}) {
+        if (!bounds) accessor.erase(bound);
+        if (accessor.contains(bound))
+          for (json& v : accessor[bound]) v = double(v.get<float>());
+      }
       reference = accessor;
     };
     if (j->contains("animations"))
       for (json& an : (*j)["animations"])
-        for (json& s : an["samplers"]) resolve(s["input"]);
+        for (json& s : an["samplers"]) resolve(s["input"], true);
     if (j->contains("skins"))
       for (json& skin : (*j)["skins"])
-        if (skin.contains("inverseBindMatrices")) resolve(skin["inverseBindMatrices"]);
+        if (skin.contains("inverseBindMatrices")) resolve(skin["inverseBindMatrices"], false);
     for (const char* k : {"accessors", "bufferViews", "buffers", "extensionsUsed", "extensionsRequired"}) j->erase(k);
     if (j->contains("meshes"))
       for (json& m : (*j)["meshes"])

@@ -186,6 +186,85 @@ TEST(Parity, SkeletalClipsAndSkinsComeOutMeshoptCompressed) {
   EXPECT_EQ(validator_errors(dir + "/decoded.glb", &log), 0) << log;
 }
 
+// Exporters repeat what a clip needs: one copy of the times per channel, the same keyframes for
+// several targets, constant tracks as accessors without a bufferView (all zeros), and min/max on
+// every accessor. Copies become one accessor, min/max stay only where the spec requires them (and
+// with binary32's shortest digits), and the animation reads back the same.
+TEST(Parity, SamplerCopiesAreSharedAndOptionalBoundsDropped) {
+  Skinned s = skinned_document();
+  gltf::Document& doc = s.doc;
+  const size_t targets = doc.json["meshes"][0]["primitives"][0]["targets"].size();
+  const size_t K = s.times.size();
+  for (size_t clip = 0; clip < 2; ++clip) {
+    json& anim = doc.json["animations"][clip + 1];  // animation 0 is the morph sequence
+    // Joints 1 and 2 turn as joint 0 does, each from its own copy of the keyframes.
+    // (Samplers j * 3 + 0, 1, 2: rotation, scale and translation of joint j.)
+    ASSERT_EQ(anim["channels"][0]["target"]["path"], "rotation");
+    const std::vector<float> rotation = gltf::read_accessor_floats(doc, anim["samplers"][0]["output"].get<int>());
+    for (size_t j = 1; j < 3; ++j)
+      anim["samplers"][j * 3]["output"] = gltf::add_float_accessor(doc, rotation.data(), K, "VEC4", true, 0);
+    // A constant zero weights track: no bufferView.
+    doc.json["accessors"].push_back({{"componentType", 5126}, {"count", K * targets}, {"type", "SCALAR"},
+                                     {"min", {0}}, {"max", {0}}});
+    anim["channels"].push_back({{"sampler", anim["samplers"].size()}, {"target", {{"node", 0}, {"path", "weights"}}}});
+    anim["samplers"].push_back({{"input", anim["samplers"][0]["input"]}, {"output", doc.json["accessors"].size() - 1}});
+  }
+  const std::string dir = test::scratch_dir("copies");
+  gltf::write_document(doc, dir + "/in.glb");
+  gltf::Document in = gltf::read_document(dir + "/in.glb");
+  container::EncodeResult encoded = container::encode_document(in, {});
+  gltf::write_document(encoded.document, dir + "/out.glb", container::write_options());
+  // Per clip two rotation copies; the second clip's zero track is the first's; and clip 1's joint j
+  // moves as clip 0's joint j + 1 does (skinned_document's phase is j + clip), so two of its scale
+  // and two of its translation tracks are copies as well.
+  EXPECT_EQ(encoded.compact.shared_outputs, 4u + 1u + 4u);
+
+  const json stored = gltf::read_stored_json(dir + "/out.glb");
+  for (size_t clip = 0; clip < 2; ++clip) {
+    const json& samplers = stored["animations"][clip + 1]["samplers"];
+    EXPECT_EQ(samplers[3]["output"], samplers[0]["output"]);
+    EXPECT_EQ(samplers[6]["output"], samplers[0]["output"]);
+    EXPECT_NE(samplers[4]["output"], samplers[1]["output"]);  // the scales differ
+  }
+  EXPECT_EQ(stored["animations"][1]["samplers"][9]["output"], stored["animations"][2]["samplers"][9]["output"]);
+  // Bounds: required ones kept (POSITION, sampler inputs) with the fewest digits, the others gone.
+  const json& prim = stored["meshes"][0]["primitives"][0];
+  std::vector<bool> required(stored["accessors"].size(), false);
+  required[prim["attributes"]["POSITION"].get<size_t>()] = true;
+  for (const json& t : prim["targets"]) required[t["POSITION"].get<size_t>()] = true;
+  for (const json& anim : stored["animations"])
+    for (const json& sampler : anim["samplers"]) required[sampler["input"].get<size_t>()] = true;
+  for (size_t i = 0; i < required.size(); ++i) {
+    const json& a = stored["accessors"][i];
+    EXPECT_EQ(a.contains("min") && a.contains("max"), bool(required[i])) << "accessor " << i;
+    if (!a.contains("max") || a["componentType"] != 5126) continue;
+    for (const json& v : a["max"]) {  // at most 9 significant digits: binary32's shortest
+      const std::string text = v.dump();
+      const std::string mantissa = text.substr(0, text.find_first_of("eE"));
+      const size_t first = mantissa.find_first_of("123456789");
+      size_t digits = 0;
+      for (size_t c = first == std::string::npos ? mantissa.size() : first; c < mantissa.size(); ++c)
+        digits += mantissa[c] >= '0' && mantissa[c] <= '9';
+      EXPECT_LE(digits, 9u) << text;
+    }
+  }
+  const json& times = stored["accessors"][stored["animations"][1]["samplers"][0]["input"].get<size_t>()];
+  EXPECT_EQ(times["max"][0].get<float>(), s.times.back());
+  EXPECT_EQ(times["max"][0].dump(), "7.9666667");
+
+  gltf::Document back = gltf::read_document(dir + "/out.glb");
+  for (size_t clip = 0; clip < 2; ++clip) {
+    const json& samplers = back.json["animations"][clip + 1]["samplers"];
+    const std::vector<float> zeros = gltf::read_accessor_floats(back, samplers[9]["output"].get<int>());
+    EXPECT_EQ(zeros, std::vector<float>(K * targets, 0.0f));
+  }
+  std::string log;
+  if (validator_errors(dir + "/out.glb", &log) == -1) GTEST_SKIP() << "glTF-Validator not installed";
+  EXPECT_EQ(validator_errors(dir + "/out.glb", &log), 0) << log;
+  gltf::write_document(container::decode_document(back), dir + "/decoded.glb");
+  EXPECT_EQ(validator_errors(dir + "/decoded.glb", &log), 0) << log;
+}
+
 // gltfpack -cc's size with the slack, or -1 when gltfpack is not installed.
 int64_t gltfpack_bound(const std::string& input, const std::string& output) {
   if (std::system("command -v gltfpack >/dev/null 2>&1") != 0) return -1;
@@ -231,9 +310,7 @@ TEST(Parity, BlendShapeFileIsNotLargerThanGltfpack) {
 // with the reason, and the test fails once one of them comes within the bound (so the list is
 // kept honest).
 TEST_F(ContainerCli, GltfSamplesAndSequencesAreNotLargerThanGltfpack) {
-  const std::map<std::string, std::string> still_over = {
-      {"RobotExpressive", "JSON (node names and extras kept, 82 KB against gltfpack's 62 KB): 153,456 B against 140,852"},
-  };
+  const std::map<std::string, std::string> still_over = {};
   const std::vector<std::string> files = {
       "gltf-samples/AnimatedMorphCube/AnimatedMorphCube.gltf", "gltf-samples/AnimatedMorphSphere/AnimatedMorphSphere.gltf",
       "gltf-samples/MorphStressTest/MorphStressTest.gltf",     "gltf-samples/MorphPrimitivesTest/MorphPrimitivesTest.gltf",

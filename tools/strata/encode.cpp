@@ -149,6 +149,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
                                  {"normals", normals_json(p.normals)}});
     const gltf::CompactReport& c = r.compact;
     j["meshopt"] = {{"quantized_outputs", c.quantized_outputs}, {"shared_inputs", c.shared_inputs},
+                    {"shared_outputs", c.shared_outputs}, {"dropped_bounds", c.dropped_bounds},
                     {"buffer_views", c.gathered_views}, {"rotation_error", c.rotation_error},
                     {"translation_error", c.translation_error}, {"scale_error", c.scale_error},
                     {"weight_error", c.weight_error}};
@@ -177,7 +178,8 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
       std::cout << "  EXT_meshopt_compression: " << c.gathered_views << " bufferViews, " << c.quantized_outputs
                 << " keyframe outputs quantized (largest change: rotation " << c.rotation_error << ", translation "
                 << c.translation_error << ", scale " << c.scale_error << ", weight " << c.weight_error << "), "
-                << c.shared_inputs << " sampler inputs shared\n";
+                << c.shared_inputs << " sampler inputs and " << c.shared_outputs << " outputs shared, optional min/max of "
+                << c.dropped_bounds << " accessors dropped\n";
     for (const auto& p : r.static_primitives)
       std::cout << "  mesh " << p.mesh << " primitive " << p.primitive << ": static, Draco POSITION " << p.position_bits
                 << " bits, max error " << p.max_abs << " (bound " << p.error_bound << ")\n";
