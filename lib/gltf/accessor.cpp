@@ -66,16 +66,6 @@ Layout layout_of(const std::string& type, int components, size_t csize) {
   return layout_of(components, csize);
 }
 
-// Bound on the count of an accessor without bufferView (zeros, maybe sparse): without one, a tiny
-// file could ask for an arbitrarily large allocation. Such accessors stand in for data of real
-// vertices (e.g. targets a decoder fills in), so their count cannot sensibly exceed the bytes of
-// data the document holds; small ones are always allowed.
-size_t zero_accessor_bound(const Document& doc) {
-  size_t bytes = 0;
-  for (const auto& b : doc.buffers) bytes += b.size();
-  return std::max(bytes, size_t(4096));
-}
-
 struct ViewSpan {
   const uint8_t* data = nullptr;
   size_t size = 0;
@@ -172,16 +162,11 @@ Checked check(const Document& doc, int index) {
   } else {
     require(!member(a, "byteOffset") || get_uint(a, "byteOffset", 0, where) == 0,
             where + ": byteOffset without bufferView");
-    size_t bound = zero_accessor_bound(doc);
-    const json* sparse = member(a, "sparse");
-    if (sparse) bound = std::max(bound, size_t(get_uint(*sparse, "count", 0, where + ".sparse")));
-    // Also as many elements as the file has buffer bytes (at most 64x the file in zeros): a long
-    // one-hot weights animation stored sparse has far more elements than any vertex accessor.
-    size_t buffer_bytes = 0;
-    for (const auto& b : doc.buffers) buffer_bytes += b.size();
-    bound = std::max(bound, buffer_bytes);
-    require(count <= bound, where + ".count " + std::to_string(count) +
-                                " has no bufferView and is larger than the document's data can describe");
+    // Its zeros are allocated when it is read: bounded by the reader's memory cap (Document::max_memory).
+    const uint64_t limit = doc.max_memory / c.layout.element_size;
+    require(count <= limit, where + ".count " + std::to_string(count) + " has no bufferView: its " +
+                                std::to_string(c.layout.element_size) + "-byte zero elements would need more than the " +
+                                "memory cap of " + std::to_string(doc.max_memory >> 20) + " MiB");
   }
   c.info.count = size_t(count);
   if (const json* sparse = member(a, "sparse")) {

@@ -38,6 +38,11 @@ struct Document {
     bool vertex_map = false;  // points mapped to glTF vertices (STRATA_morph_compression edgebreaker)
   };
   std::vector<DracoPrimitive> draco_primitives;
+  // The memory cap the document was read with. An accessor without a bufferView (zeros, perhaps
+  // sparse) holds no bytes in the file, yet reading it allocates them: it may describe at most
+  // this many bytes. (A one-hot weights animation is frames x targets zeros, quadratic in the
+  // frame count, so no bound taken from the file's size would admit every legitimate file.)
+  uint64_t max_memory = kDefaultMaxMemory;
 };
 
 // Reads a .glb or .gltf file (detected by the GLB magic, not by the file extension).

@@ -246,6 +246,7 @@ Document parse_document(const uint8_t* data, size_t size, const std::string& bas
   Document doc;
   doc.name = name;
   doc.base_dir = base_dir;
+  doc.max_memory = max_memory;
   Container container;
   if (size >= 4 && read_u32(data) == kGlbMagic) {
     container = split_glb(data, size, name);

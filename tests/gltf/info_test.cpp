@@ -66,6 +66,39 @@ TEST(InfoCli, ReportsCountsAndBytes) {
   EXPECT_NE(status, 0);
 }
 
+// A compressed file: the bytes reported are those in the file. A Draco primitive's base
+// attributes are inside its Draco bytes, and EXT_meshopt_compression's fallback buffer holds no data
+// (it declares the decoded size).
+TEST(InfoCli, CompressedFileReportsTheBytesItHolds) {
+  if (!std::filesystem::exists(cli())) GTEST_SKIP() << "CLI not built";
+  MeshSequence s = test::wave_grid(6, 240);  // enough keyframe times for meshopt to pay
+  std::string dir = test::scratch_dir("info-compressed");
+  write_document(make_sequence_document(s), dir + "/grid.glb");
+  int status = -1;
+  run(cli() + " encode '" + dir + "/grid.glb' -o '" + dir + "/enc.glb'", &status);
+  ASSERT_EQ(status, 0);
+  std::vector<json> lines = json_lines(run(cli() + " info --json '" + dir + "/enc.glb'", &status));
+  EXPECT_EQ(status, 0);
+  ASSERT_EQ(lines.size(), 2u);
+  uint64_t held = 0;
+  bool fallback = false;
+  for (const json& b : lines[0]["buffers"]) {
+    if (b.value("fallback", false))
+      fallback = true;
+    else
+      held += b["bytes"].get<uint64_t>();
+  }
+  EXPECT_TRUE(fallback);  // the weights animation's input is meshopt-coded
+  EXPECT_LE(held, lines[0]["bytes"].get<uint64_t>());
+  const json& bytes = lines[1]["bytes"];
+  EXPECT_GT(bytes["draco"].get<uint64_t>(), 0u);
+  EXPECT_FALSE(bytes.contains("base"));
+  EXPECT_GT(bytes["stream"].get<uint64_t>(), 0u);
+  const std::string text = run(cli() + " info '" + dir + "/enc.glb'", &status);
+  EXPECT_NE(text.find("fallback (no data in the file"), std::string::npos) << text;
+  EXPECT_EQ(text.find("key frames every 0"), std::string::npos) << text;
+}
+
 TEST(InfoCli, Chicken) {
   if (!std::filesystem::exists(cli())) GTEST_SKIP() << "CLI not built";
   if (!test::have_data("chicken.glb")) GTEST_SKIP() << "no chicken.glb";

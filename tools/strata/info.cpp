@@ -95,6 +95,10 @@ void run(const InfoArgs& args) {
   for (size_t i = 0; i < buffer_list.size(); ++i) {
     const json& b = buffer_list[i];
     json entry = {{"index", i}, {"bytes", b.value("byteLength", uint64_t(0))}};
+    // EXT_meshopt_compression's fallback buffer declares the decoded size and holds nothing.
+    const json* ext = gltf::detail::member(b, "extensions");
+    const json* meshopt = ext ? gltf::detail::member(*ext, "EXT_meshopt_compression") : nullptr;
+    if (meshopt && meshopt->is_object() && meshopt->value("fallback", false)) entry["fallback"] = true;
     if (b.contains("uri") && b["uri"].is_string()) {
       std::string uri = b["uri"].get<std::string>();
       entry["uri"] = uri.compare(0, 5, "data:") == 0 ? std::string("data:...") : uri;
@@ -165,9 +169,9 @@ void run(const InfoArgs& args) {
       // not in the file, so a Draco primitive reports its Draco bufferView instead.
       auto d = draco.find({m, p});
       if (d != draco.end()) {
+        // (Its base attributes are in the Draco bytes.)
         out["bytes"] = {{"draco", d->second.bytes},
                         {"draco_coding", d->second.vertex_map ? "edgebreaker+vertex map" : "sequential"},
-                        {"base", view_bytes(doc, base_acc)},
                         {"targets", view_bytes(doc, target_acc)}};
       } else {
         out["bytes"] = {{"indices", view_bytes(doc, index_acc)},
@@ -194,7 +198,10 @@ void run(const InfoArgs& args) {
             << "), " << meshes << " mesh" << (meshes == 1 ? "" : "es") << ", " << sequences.size() << " sequence"
             << (sequences.size() == 1 ? "" : "s") << "\n";
   for (const json& b : buffers)
-    std::cout << "  buffer " << b["index"] << ": " << human_bytes(b["bytes"])
+    std::cout << "  buffer " << b["index"] << ": "
+              << (b.contains("fallback") ? "EXT_meshopt_compression fallback (no data in the file; " +
+                                               human_bytes(b["bytes"]) + " decoded)"
+                                         : human_bytes(b["bytes"]))
               << (b.contains("uri") ? " (" + b["uri"].get<std::string>() + ")" : std::string()) << "\n";
   if (!doc.decoded_extensions.empty()) {
     std::cout << "  compressed with:";
@@ -214,7 +221,8 @@ void run(const InfoArgs& args) {
       std::cout << " Draco " << human_bytes(b["draco"]) << " (" << b["draco_coding"].get<std::string>() << ": indices and attributes),";
     if (b.contains("stream")) std::cout << " stream " << human_bytes(b["stream"]) << ",";
     if (b.contains("indices")) std::cout << " indices " << human_bytes(b["indices"]) << ",";
-    std::cout << " base " << human_bytes(b["base"]) << ", targets " << human_bytes(b["targets"]);
+    if (b.contains("base")) std::cout << " base " << human_bytes(b["base"]) << ",";
+    std::cout << " targets " << human_bytes(b["targets"]);
     if (b.contains("other_attributes")) std::cout << ", other attributes " << human_bytes(b["other_attributes"]);
     std::cout << "\n";
     if (p.contains("compression")) {
@@ -223,7 +231,10 @@ void run(const InfoArgs& args) {
       std::cout << "    " << container::kExtensionName << ": " << c["layers"] << " layers, " << c["frames"]
                 << " frames, step " << c["step"].get<double>() << " (error bound " << c["error_bound"].get<double>()
                 << " before binary32 rounding, grid unit " << c["grid_unit"].get<double>() << "), frame order " << c["frame_order"].get<std::string>()
-                << " (group " << c["group_size"] << ", key frames every " << c["keyframe_interval"] << ")"
+                << " (group " << c["group_size"] << ", "
+                << (c["keyframe_interval"] == 0 ? std::string("one segment: no key frames")
+                                                 : "key frames every " + c["keyframe_interval"].dump() + " frames")
+                << ")"
                 << ", stream " << human_bytes(stream) << " (header " << c["header_bytes"] << " B; per layer";
       for (size_t l = 0; l < c["layer_bytes"].size(); ++l)
         std::cout << (l ? ", " : " ") << human_bytes(c["layer_bytes"][l]) << " (" << c["layer_vertices"][l] << " v)";

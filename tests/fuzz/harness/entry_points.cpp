@@ -55,7 +55,7 @@ const Layers& cached_layers(uint32_t mesh, uint32_t layers) {
 
 bool gltf(const uint8_t* data, size_t size) {
   return refused_or([&] {
-    gltf::Document doc = gltf::parse_document(data, size, "", "fuzz.glb", /*external_files=*/false);
+    gltf::Document doc = gltf::parse_document(data, size, "", "fuzz.glb", /*external_files=*/false, kMaxMemory);
     std::vector<gltf::SequencePrimitive> seqs = gltf::extract_sequences(doc);
     for (const gltf::SequencePrimitive& p : seqs) require(p.sequence.vertex_count > 0 || p.sequence.positions.empty(), "empty");
   });
@@ -106,7 +106,7 @@ bool stream(const uint8_t* data, size_t size) {
 
 bool container(const uint8_t* data, size_t size) {
   return refused_or([&] {
-    gltf::Document doc = gltf::parse_document(data, size, "", "fuzz.glb", /*external_files=*/false);
+    gltf::Document doc = gltf::parse_document(data, size, "", "fuzz.glb", /*external_files=*/false, kMaxMemory);
     if (!container::is_compressed(doc)) return;
     container::DecodeOptions o;
     o.max_layer = uint32_t(size % 4);  // 0 (all layers) or 1..3
