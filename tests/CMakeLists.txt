@@ -52,8 +52,19 @@ if(NOT MSVC)
   target_compile_options(test_c99 PRIVATE -pedantic-errors)
 endif()
 target_link_libraries(test_c99 PRIVATE strata::decoder)
-add_test(NAME c99.strata_c_h COMMAND test_c99)
-set_tests_properties(c99.strata_c_h PROPERTIES LABELS c99)
+# It also seeks in samples/cloth.glb compressed with key frames every 7 and 16 frames and without.
+add_dependencies(test_c99 strata_cli)
+set(c99_files)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-scratch/c99)
+foreach(k 0 7 16)
+  set(c99_file ${CMAKE_BINARY_DIR}/test-scratch/c99/cloth-k${k}.glb)
+  add_test(NAME c99.encode_k${k}
+    COMMAND $<TARGET_FILE:strata_cli> encode ${PROJECT_SOURCE_DIR}/samples/cloth.glb -o ${c99_file} --keyframe ${k})
+  set_tests_properties(c99.encode_k${k} PROPERTIES LABELS c99 FIXTURES_SETUP c99_files)
+  list(APPEND c99_files ${c99_file})
+endforeach()
+add_test(NAME c99.strata_c_h COMMAND test_c99 ${c99_files})
+set_tests_properties(c99.strata_c_h PROPERTIES LABELS c99 FIXTURES_REQUIRED c99_files)
 
 # The fuzz entry points (tests/fuzz/harness), replayed by tests/fuzz.
 target_sources(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/entry_points.cpp

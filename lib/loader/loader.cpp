@@ -393,20 +393,17 @@ Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool
   }
   Status status = guarded([&] {
     uint32_t l = clamp_layer(p, max_layer);
-    if (!c.decoder || c.max_layer != l || c.next_frame > frame) {
-      // Not a continuation (first call, other layers, or backwards): from the stream start.
+    if (!c.decoder || c.max_layer != l) {
       c.decoder.reset();
       c.frame.resize(size_t(p.header.vertex_count) * 3);
       c.decoder = std::make_unique<SequenceDecoder>(p.header, p.chunks, p.layers, l, impl_->max_memory);
       c.max_layer = l;
       c.next_frame = 0;
     }
+    if (c.next_frame != frame) c.decoder->seek(frame);  // not the continuation of the last call
     uint32_t f = 0;
-    do {
-      require(c.decoder->next(c.frame.data(), &f), "the stream ended before frame " + std::to_string(frame));
-      c.next_frame = f + 1;
-    } while (f < frame);
-    require(f == frame, "the stream skipped frame " + std::to_string(frame));
+    require(c.decoder->next(c.frame.data(), &f) && f == frame, "the stream did not give frame " + std::to_string(frame));
+    c.next_frame = f + 1;
     write_frame(p, kept_vertices(p, l), deltas, c.frame, out);
   });
   if (!status) c.decoder.reset();  // a failed decoder is not continued
@@ -492,6 +489,7 @@ Status FrameDecoder::open(const File& file, size_t index, uint32_t max_layer, bo
     s->last = last == 0 ? p.header.frame_count : std::min(last, p.header.frame_count);
     s->frame.resize(size_t(p.header.vertex_count) * 3);
     s->decoder = std::make_unique<SequenceDecoder>(p.header, p.chunks, p.layers, l, file.impl_->max_memory);
+    if (s->first > 0 && s->first < s->last) s->decoder->seek(s->first);
     state_ = std::move(s);
   });
 }
@@ -504,18 +502,26 @@ Status FrameDecoder::State::step(uint32_t* frame_index, bool* done, Decode decod
   failed = guarded([&] {
     *done = false;
     uint32_t f = 0;
-    // Frames come out in display order; skip those before the range.
-    for (;;) {
-      if (!decode(&f) || f >= last) {
-        *done = true;
-        return;
-      }
-      if (f >= first) break;
+    // Frames come out in display order from `first` on (open and seek go there).
+    if (first >= last || !decode(&f) || f >= last) {
+      *done = true;
+      return;
     }
     if (frame_index) *frame_index = f;
     write();
   });
   return failed;
+}
+
+Status FrameDecoder::seek(uint32_t frame) {
+  if (!state_) return invalid("decoder not open");
+  State& s = *state_;
+  if (!s.failed) return s.failed;
+  if (frame < s.first || frame >= s.last)
+    return invalid("seek to frame " + std::to_string(frame) + ", outside the decoder's frames [" + std::to_string(s.first) +
+                   ", " + std::to_string(s.last) + ")");
+  s.failed = guarded([&] { s.decoder->seek(frame); });
+  return s.failed;
 }
 
 Status FrameDecoder::next(float* out, uint32_t* frame, bool* done, size_t stride) {

@@ -50,6 +50,17 @@ int copy_out(const std::vector<T>& values, T* out, size_t capacity, size_t* coun
   return STRATA_OK;
 }
 
+// A next() of the decoder as C returns it: 1 (a frame written), 0 (after the last frame) or the
+// error's code. next(FrameDecoder&, bool* done) makes the call.
+template <class Next>
+int next_frame(strata_decoder* decoder, char* error, size_t error_size, Next next) {
+  if (!decoder) return invalid("no decoder", error, error_size);
+  bool done = false;
+  const strata::Status s = next(decoder->decoder, &done);
+  if (!s) return report(s, error, error_size);
+  return done ? 0 : 1;
+}
+
 }  // namespace
 
 extern "C" {
@@ -209,20 +220,19 @@ int strata_decoder_next(strata_decoder* decoder, float* out, uint32_t* frame, ch
 
 int strata_decoder_next_strided(strata_decoder* decoder, float* out, size_t stride, uint32_t* frame, char* error,
                                 size_t error_size) {
-  if (!decoder) return invalid("no decoder", error, error_size);
-  bool done = false;
-  strata::Status s = decoder->decoder.next(out, frame, &done, stride);
-  if (!s) return report(s, error, error_size);
-  return done ? 0 : 1;
+  return next_frame(decoder, error, error_size,
+                    [&](strata::FrameDecoder& d, bool* done) { return d.next(out, frame, done, stride); });
 }
 
 int strata_decoder_next_grid(strata_decoder* decoder, int32_t* out, size_t stride, uint32_t* frame, char* error,
                              size_t error_size) {
+  return next_frame(decoder, error, error_size,
+                    [&](strata::FrameDecoder& d, bool* done) { return d.next_grid(out, frame, done, stride); });
+}
+
+int strata_decoder_seek(strata_decoder* decoder, uint32_t frame, char* error, size_t error_size) {
   if (!decoder) return invalid("no decoder", error, error_size);
-  bool done = false;
-  strata::Status s = decoder->decoder.next_grid(out, frame, &done, stride);
-  if (!s) return report(s, error, error_size);
-  return done ? 0 : 1;
+  return report(decoder->decoder.seek(frame), error, error_size);
 }
 
 void strata_decoder_destroy(strata_decoder* decoder) { delete decoder; }

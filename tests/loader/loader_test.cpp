@@ -205,6 +205,145 @@ TEST(LoaderPlayback, SequentialDecodeFrameCostsOneFrameEach) {
   EXPECT_LT(by_frame, 10 * streamed + 0.01) << "decode_frame k = 0..F-1: " << by_frame << " s, one pass " << streamed << " s";
 }
 
+// A synthetic cloth animation (V = (n+1)^2 vertices) encoded with the given key-frame interval
+// (written under the test's scratch folder).
+std::vector<uint8_t> encoded_cloth(const std::string& name, int n, int frames, uint32_t keyframe_interval) {
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/loader/" + name;
+  fs::create_directories(dir);
+  gltf::Document doc = gltf::make_sequence_document(synth::cloth_sheet(n, frames));
+  doc.name = "cloth.glb";
+  container::ContainerOptions o;
+  o.layers.layer_count = 3;
+  o.codec.keyframe_interval = keyframe_interval;
+  const std::string path = dir + "/k" + std::to_string(keyframe_interval) + ".glb";
+  gltf::write_document(container::encode_document(doc, o).document, path, container::write_options());
+  return slurp(path);
+}
+
+File open_file(const std::vector<uint8_t>& bytes) {
+  File file;
+  EXPECT_TRUE(File::open(bytes.data(), bytes.size(), BufferLoader(), &file).ok);
+  return file;
+}
+
+bool same_bytes(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+// issue 17: after FrameDecoder::seek(k) and strata_decoder_seek, next() gives frame k and the
+// frames after it, byte for byte those of a sequential decode: backwards, forwards, to the frame
+// next() would give anyway, after the last frame; with and without key frames, on all layers and
+// on layers 1..2. A frame out of range is an invalid argument that leaves the decoder as it was.
+TEST(LoaderSeek, FramesAfterASeekEqualTheSequentialDecode) {
+  const uint32_t F = 90;
+  for (uint32_t keyframe : {0u, 7u, 16u, 32u}) {
+    SCOPED_TRACE("key-frame interval " + std::to_string(keyframe));
+    const std::vector<uint8_t> bytes = encoded_cloth("seek", 12, int(F), keyframe);
+    File file = open_file(bytes);
+    ASSERT_EQ(file.primitive_count(), 1u);
+    for (uint32_t max_layer : {0u, 2u}) {
+      const std::vector<std::vector<float>> sequential = all_frames(file, max_layer);
+      ASSERT_EQ(sequential.size(), F);
+      FrameDecoder d;
+      ASSERT_TRUE(d.open(file, 0, max_layer).ok);
+      std::vector<float> frame(sequential[0].size());
+      uint32_t f = 0;
+      bool done = false;
+      // Each target is read for three frames; 3 then 6 is a seek to the frame next() gives anyway.
+      for (uint32_t k : {40u, 3u, 6u, 5u, 89u, 0u, 16u, 15u, 31u, 32u, 88u, 17u, 1u}) {
+        ASSERT_TRUE(d.seek(k).ok) << k;
+        for (uint32_t want = k; want < std::min(k + 3, F); ++want) {
+          ASSERT_TRUE(d.next(frame.data(), &f, &done).ok);
+          ASSERT_FALSE(done);
+          ASSERT_EQ(f, want);
+          ASSERT_TRUE(same_bytes(frame, sequential[want])) << "frame " << want << " after a seek to " << k;
+        }
+      }
+      // Out of range: refused, and the decoder carries on with frame 4 (after 1, 2, 3).
+      EXPECT_EQ(d.seek(F).code, ErrorCode::invalid_argument);
+      EXPECT_EQ(d.seek(UINT32_MAX).code, ErrorCode::invalid_argument);
+      ASSERT_TRUE(d.next(frame.data(), &f, &done).ok);
+      EXPECT_EQ(f, 4u);
+      EXPECT_TRUE(same_bytes(frame, sequential[4]));
+      // After the last frame.
+      ASSERT_TRUE(d.seek(F - 1).ok);
+      ASSERT_TRUE(d.next(frame.data(), &f, &done).ok && !done);
+      ASSERT_TRUE(d.next(frame.data(), &f, &done).ok);
+      ASSERT_TRUE(done);
+      ASSERT_TRUE(d.seek(2).ok);
+      ASSERT_TRUE(d.next(frame.data(), &f, &done).ok && !done);
+      EXPECT_EQ(f, 2u);
+      EXPECT_TRUE(same_bytes(frame, sequential[2]));
+    }
+    // A decoder of frames [10, 20): seeks inside the range only, and stops at its end.
+    const std::vector<std::vector<float>> sequential = all_frames(file, 0);
+    FrameDecoder range;
+    ASSERT_TRUE(range.open(file, 0, 0, false, 10, 20).ok);
+    EXPECT_EQ(range.seek(9).code, ErrorCode::invalid_argument);
+    EXPECT_EQ(range.seek(20).code, ErrorCode::invalid_argument);
+    ASSERT_TRUE(range.seek(15).ok);
+    std::vector<float> frame(sequential[0].size());
+    std::vector<uint32_t> got;
+    for (;;) {
+      uint32_t f = 0;
+      bool done = false;
+      ASSERT_TRUE(range.next(frame.data(), &f, &done).ok);
+      if (done) break;
+      EXPECT_TRUE(same_bytes(frame, sequential[f])) << f;
+      got.push_back(f);
+    }
+    EXPECT_EQ(got, (std::vector<uint32_t>{15, 16, 17, 18, 19}));
+    // The grid output after a seek equals the float frame's grid.
+    FrameDecoder grid;
+    ASSERT_TRUE(grid.open(file, 0).ok);
+    ASSERT_TRUE(grid.seek(50).ok);
+    std::vector<int32_t> g(frame.size());
+    uint32_t f = 0;
+    bool done = false;
+    ASSERT_TRUE(grid.next_grid(g.data(), &f, &done).ok);
+    ASSERT_EQ(f, 50u);
+    for (size_t i = 0; i < g.size(); ++i) ASSERT_EQ(float(double(g[i]) * file.primitive(0).step), sequential[50][i]);
+    // C: the same frames after strata_decoder_seek; out of range is STRATA_ERROR_INVALID_ARGUMENT.
+    char error[256] = "";
+    strata_file* c = strata_open(bytes.data(), bytes.size(), nullptr, nullptr, error, sizeof error);
+    ASSERT_NE(c, nullptr) << error;
+    strata_decoder* cd = strata_decoder_create(c, 0, 0, 0, 0, 0, error, sizeof error);
+    ASSERT_NE(cd, nullptr) << error;
+    for (uint32_t k : {60u, 2u, 2u, 33u, 89u, 0u}) {
+      ASSERT_EQ(strata_decoder_seek(cd, k, error, sizeof error), STRATA_OK) << error;
+      ASSERT_EQ(strata_decoder_next(cd, frame.data(), &f, error, sizeof error), 1) << error;
+      ASSERT_EQ(f, k);
+      ASSERT_TRUE(same_bytes(frame, sequential[k])) << k;
+    }
+    EXPECT_EQ(strata_decoder_seek(cd, F, error, sizeof error), STRATA_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(error).find("seek to frame 90"), std::string::npos) << error;
+    ASSERT_EQ(strata_decoder_next(cd, frame.data(), &f, error, sizeof error), 1) << error;
+    EXPECT_EQ(f, 1u);
+    EXPECT_EQ(strata_decoder_seek(nullptr, 0, error, sizeof error), STRATA_ERROR_INVALID_ARGUMENT);
+    strata_decoder_destroy(cd);
+    strata_close(c);
+  }
+  FrameDecoder closed;
+  EXPECT_EQ(closed.seek(0).code, ErrorCode::invalid_argument);
+}
+
+// decode_frame seeks its kept decoder: played backwards, a stream with key frames every 8 frames
+// costs at most a segment per frame (it restarted from the stream start before: ~F/2 frames each).
+TEST(LoaderPlayback, BackwardDecodeFrameCostsAtMostASegmentEach) {
+  File file = open_file(encoded_cloth("backwards", 16, 240, 8));
+  const uint32_t F = file.primitive(0).frame_count;
+  ASSERT_EQ(F, 240u);
+  std::vector<float> frame(size_t(file.primitive(0).vertex_count) * 3);
+  using clock = std::chrono::steady_clock;
+  auto t0 = clock::now();
+  for (int repeat = 0; repeat < 3; ++repeat) ASSERT_EQ(all_frames(file, 0).size(), F);
+  const double streamed = std::chrono::duration<double>(clock::now() - t0).count() / 3;
+  t0 = clock::now();
+  for (uint32_t k = F; k-- > 0;) ASSERT_TRUE(file.decode_frame(0, k, 0, false, frame.data()).ok);
+  const double backwards = std::chrono::duration<double>(clock::now() - t0).count();
+  EXPECT_LT(backwards, 30 * streamed + 0.01) << "decode_frame k = F-1..0: " << backwards << " s, one pass " << streamed << " s";
+}
+
 TEST_F(Loader, CoarseLayers) {
   const PrimitiveInfo& p = file_.primitive(0);
   StaticMesh m;
@@ -520,6 +659,9 @@ TEST_F(Loader, ADecoderThatFailedStaysFailed) {
       EXPECT_EQ(t.code, s.code);
       EXPECT_EQ(t.message, s.message);
       EXPECT_EQ(frame[0], -7.0f);
+      Status u = d.seek(0);  // a seek does not revive it
+      EXPECT_EQ(u.code, s.code);
+      EXPECT_EQ(u.message, s.message);
     }
     // The C decoder over the same bytes.
     char error[256] = {0}, again[256] = {0};
@@ -532,6 +674,8 @@ TEST_F(Loader, ADecoderThatFailedStaysFailed) {
     }
     EXPECT_EQ(r, STRATA_ERROR_CORRUPT);
     EXPECT_EQ(strata_decoder_next(cd, frame.data(), &index, again, sizeof again), STRATA_ERROR_CORRUPT);
+    EXPECT_STREQ(again, error);
+    EXPECT_EQ(strata_decoder_seek(cd, 0, again, sizeof again), STRATA_ERROR_CORRUPT);
     EXPECT_STREQ(again, error);
     strata_decoder_destroy(cd);
     strata_close(c);

@@ -125,11 +125,12 @@ class File {
 
   // Frame `frame` of layers 1..max_layer into `out` (3 floats per vertex of those layers), as
   // positions or as deltas to frame 0. The File keeps one streamed decoder per primitive between
-  // calls (O(V) memory, times the group size): a call for a later frame than the previous one, with
+  // calls (O(V) memory, times the group size): a call for the frame after the previous one, with
   // the same max_layer, continues from there, so playing k, k+1, ... costs one frame each; any
-  // other call restarts from the stream start (O(frame) time). Threads may call this on one File
-  // at once: while one of them uses a primitive's kept decoder the others decode with their own
-  // (from the start), so results never depend on timing.
+  // other frame is a FrameDecoder::seek of the kept decoder (at most one key-frame segment;
+  // another max_layer starts a new decoder). Threads may call this on one File at once: while one
+  // of them uses a primitive's kept decoder the others decode with their own (opened at the frame),
+  // so results never depend on timing.
   Status decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool deltas, float* out) const;
 
   // Area-weighted vertex normals of one frame's positions (layers 1..max_layer), seams summed
@@ -177,6 +178,15 @@ class FrameDecoder {
   // Same, as the stream's integer grid coordinates (position = float(grid * PrimitiveInfo::step));
   // not for a decoder opened with deltas.
   Status next_grid(int32_t* out, uint32_t* frame, bool* done, size_t stride = 0);
+
+  // Makes the next call of next() / next_grid() give frame `frame` (in [first, last) of open),
+  // byte-identical to a sequential decode; the frames after it follow. Forward within the
+  // key-frame segment being decoded continues from where the decoder is; any other seek restarts
+  // at the segment holding `frame` (`strata encode --keyframe N`: at most N frames decoded; a
+  // stream without key frames is one segment, so a backward seek there decodes from its start).
+  // A frame out of range is an invalid_argument error that leaves the decoder as it was; a
+  // decoder that failed stays failed (returns its Status).
+  Status seek(uint32_t frame);
 
  private:
   struct State;

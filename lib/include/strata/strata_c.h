@@ -75,7 +75,7 @@ int strata_get_frame_times(const strata_file* file, size_t index, float* times, 
  * NULL): writes up to capacity entries and sets *count to layer_count. */
 int strata_get_layers(const strata_file* file, size_t index, uint32_t* vertex_counts, uint64_t* bytes,
                       size_t capacity, size_t* count);
-/* Vertices of layers 1..max_layer (0 = all); 0 for a bad index or layer. */
+/* Vertices of layers 1..max_layer (0 or more than layer_count: all); 0 for a bad index. */
 uint32_t strata_vertex_count(const strata_file* file, size_t index, uint32_t max_layer);
 
 /* Triangle list of layers 1..max_layer over their vertices: writes up to capacity indices and
@@ -91,9 +91,10 @@ int strata_decode_attribute(const strata_file* file, size_t index, uint32_t max_
                             size_t error_size);
 
 /* Frame `frame` (positions, or deltas to frame 0 when deltas != 0) of layers 1..max_layer into
- * out (3 floats per vertex). The file keeps one decoder per primitive between calls: asking for a
- * later frame than the previous call (same max_layer) continues from there, so frames k, k+1, ...
- * cost one frame each; an earlier frame or another max_layer restarts from the stream start. */
+ * out (3 floats per vertex). The file keeps one decoder per primitive between calls: asking for
+ * the frame after the previous call's (same max_layer) continues from there, so frames k, k+1, ...
+ * cost one frame each; any other frame seeks that decoder (strata_decoder_seek), another max_layer
+ * starts a new one. */
 int strata_decode_frame(const strata_file* file, size_t index, uint32_t frame, uint32_t max_layer, int deltas,
                         float* out, char* error, size_t error_size);
 
@@ -125,6 +126,13 @@ int strata_decoder_next_strided(strata_decoder* decoder, float* out, size_t stri
  * decoder created with deltas. */
 int strata_decoder_next_grid(strata_decoder* decoder, int32_t* out, size_t stride, uint32_t* frame, char* error,
                              size_t error_size);
+/* Makes the next strata_decoder_next* call give frame `frame` (in the decoder's [first, last)),
+ * the same bytes as a sequential decode; later frames follow. Backwards and forwards: a stream
+ * with key frames restarts at the segment holding the frame (at most one segment decoded), one
+ * without key frames decodes from its start when seeking backwards. Returns 0, or
+ * STRATA_ERROR_INVALID_ARGUMENT for a frame out of range (the decoder carries on as before), or
+ * the error of a decoder that failed (it stays failed). */
+int strata_decoder_seek(strata_decoder* decoder, uint32_t frame, char* error, size_t error_size);
 void strata_decoder_destroy(strata_decoder* decoder);
 
 #ifdef __cplusplus

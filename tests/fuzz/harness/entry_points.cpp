@@ -172,6 +172,10 @@ bool c_api(const uint8_t* data, size_t size) {
       while ((r = strata_decoder_next(decoder, frame.data(), &index, error, sizeof(error))) == 1) {
       }
       ok &= r == 0;
+      // Back into the middle: the seek restarts at that frame's segment.
+      if (r == 0 && info.frame_count > 0)
+        ok &= strata_decoder_seek(decoder, info.frame_count / 2, error, sizeof(error)) == 0 &&
+              strata_decoder_next(decoder, frame.data(), &index, error, sizeof(error)) == 1;
       strata_decoder_destroy(decoder);
     } else {
       ok = false;
