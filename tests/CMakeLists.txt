@@ -52,19 +52,24 @@ if(NOT MSVC)
   target_compile_options(test_c99 PRIVATE -pedantic-errors)
 endif()
 target_link_libraries(test_c99 PRIVATE strata::decoder)
-# It also seeks in samples/cloth.glb compressed with key frames every 7 and 16 frames and without.
+# samples/cloth.glb compressed with key frames every 7 and 16 frames and without, for the tests
+# below that run on a compressed file (c99 seeks in each, samples/player plays one).
 add_dependencies(test_c99 strata_cli)
-set(c99_files)
-file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-scratch/c99)
+set(encoded_cloth)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-scratch/encoded)
 foreach(k 0 7 16)
-  set(c99_file ${CMAKE_BINARY_DIR}/test-scratch/c99/cloth-k${k}.glb)
-  add_test(NAME c99.encode_k${k}
-    COMMAND $<TARGET_FILE:strata_cli> encode ${PROJECT_SOURCE_DIR}/samples/cloth.glb -o ${c99_file} --keyframe ${k})
-  set_tests_properties(c99.encode_k${k} PROPERTIES LABELS c99 FIXTURES_SETUP c99_files)
-  list(APPEND c99_files ${c99_file})
+  set(cloth_file ${CMAKE_BINARY_DIR}/test-scratch/encoded/cloth-k${k}.glb)
+  add_test(NAME encode.cloth_k${k}
+    COMMAND $<TARGET_FILE:strata_cli> encode ${PROJECT_SOURCE_DIR}/samples/cloth.glb -o ${cloth_file} --keyframe ${k})
+  set_tests_properties(encode.cloth_k${k} PROPERTIES LABELS "c99;samples" FIXTURES_SETUP encoded_cloth)
+  list(APPEND encoded_cloth ${cloth_file})
 endforeach()
-add_test(NAME c99.strata_c_h COMMAND test_c99 ${c99_files})
-set_tests_properties(c99.strata_c_h PROPERTIES LABELS c99 FIXTURES_REQUIRED c99_files)
+add_test(NAME c99.strata_c_h COMMAND test_c99 ${encoded_cloth})
+set_tests_properties(c99.strata_c_h PROPERTIES LABELS c99 FIXTURES_REQUIRED encoded_cloth)
+# The engine-loop sample plays, seeks and checks every frame index it gets (exits non-zero otherwise).
+add_test(NAME samples.player COMMAND player ${CMAKE_BINARY_DIR}/test-scratch/encoded/cloth-k16.glb)
+set_tests_properties(samples.player PROPERTIES LABELS samples FIXTURES_REQUIRED encoded_cloth
+                     PASS_REGULAR_EXPRESSION "ticks \\(([2-9]|[1-9][0-9]+) seeks\\)" FAIL_REGULAR_EXPRESSION "player: ")
 
 # The fuzz entry points (tests/fuzz/harness), replayed by tests/fuzz.
 target_sources(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/entry_points.cpp

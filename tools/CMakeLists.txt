@@ -12,3 +12,8 @@ target_link_libraries(make_samples PRIVATE strata_synth strata_gltf)
 add_executable(example_loader ${PROJECT_SOURCE_DIR}/samples/example_loader/example_loader.cpp)
 set_target_properties(example_loader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(example_loader PRIVATE strata::decoder)
+
+# The engine-loop sample (samples/player): public header only, run by ctest (samples.player).
+add_executable(player ${PROJECT_SOURCE_DIR}/samples/player/player.cpp)
+set_target_properties(player PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(player PRIVATE strata::decoder)
