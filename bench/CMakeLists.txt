@@ -6,3 +6,4 @@ if(bench_srcs)
   set_target_properties(strata_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endif()
 add_subdirectory(peers)  # strata beside Draco and meshopt (strata_peers_bench, test_peers)
+add_subdirectory(loader)  # strata_open_bench, strata_streams_bench
