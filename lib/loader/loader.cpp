@@ -68,17 +68,28 @@ std::string base64(const std::vector<uint8_t>& bytes) {
 }  // namespace
 
 struct File::Impl {
+  // One compressed primitive. Open reads what the JSON and the stream header say (info, where the
+  // data is); the rest is built on its first use (Impl::use), under `build`, and never changed
+  // after that, so threads read it freely.
   struct Prim {
     PrimitiveInfo info;
+    std::string where;  // "meshes[m].primitives[p]", for messages
+    container::detail::ParsedExtension ext;
     StreamHeader header;
     std::vector<ChunkView> chunks;  // into doc.buffers
+    int indices_accessor = -1;
+    std::vector<std::pair<std::string, int>> attribute_accessors;  // static attributes (not POSITION)
+    // Stored morph targets by name (NORMAL, TANGENT): one accessor per target, -1 where absent.
+    std::map<std::string, std::vector<int>> stored_targets;
+
+    std::mutex build;
+    bool built = false;
     std::vector<uint32_t> indices;  // glTF vertex numbering
     container::detail::Weld weld;   // glTF vertices -> the stream's points
     Layers layers;                  // of the points
     std::vector<Attribute> attributes;
     std::vector<float> frame0;  // all layers, per glTF vertex
-    // Stored morph targets by name (NORMAL, TANGENT): one accessor per target, -1 where absent.
-    std::map<std::string, std::vector<int>> stored_targets;
+    std::vector<uint32_t> layer_vertex_counts;  // glTF vertices per layer
   };
   // decode_frame's streamed decoder of one primitive, kept between calls so that frames k, k+1,
   // ... cost one frame each: O(V * group size) memory per primitive.
@@ -90,9 +101,13 @@ struct File::Impl {
     std::vector<float> frame;
   };
   gltf::Document doc;
-  std::vector<Prim> prims;
+  std::vector<std::unique_ptr<Prim>> prims;  // a const Impl still builds them (the pointees are not const)
   mutable std::vector<std::unique_ptr<Cursor>> cursors;  // one per primitive
   uint64_t max_memory = OpenOptions{}.max_memory;
+
+  // Primitive `index` (< prims.size()), built if this is its first use. Throws Error when its
+  // data is inconsistent (then every use throws it again).
+  const Prim& use(size_t index) const;
 };
 
 struct FrameDecoder::State {
@@ -115,14 +130,14 @@ struct FrameDecoder::State {
 
 namespace {
 
-// Only-JSON documents: external buffers replaced by data: URIs from the loader, so the gltf
-// reader needs no file system.
+// Only-JSON documents with external buffers: the document with them replaced by data: URIs from
+// the loader, so the gltf reader needs no file system. Empty (the input is read as it is) for a GLB
+// or a document without external buffers.
 std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const BufferLoader& loader, uint64_t max_memory) {
-  std::vector<uint8_t> in(data, data + size);
-  if (size >= 4 && std::memcmp(data, "glTF", 4) == 0) return in;
+  if (size >= 4 && std::memcmp(data, "glTF", 4) == 0) return {};
   MemoryBudget budget(max_memory);
-  json root = gltf::detail::parse_json(in.data(), in.size(), "input", budget);  // depth-limited: dump() recurses
-  if (!root.is_object() || !root.contains("buffers") || !root["buffers"].is_array()) return in;
+  json root = gltf::detail::parse_json(data, size, "input", budget);  // depth-limited: dump() recurses
+  if (!root.is_object() || !root.contains("buffers") || !root["buffers"].is_array()) return {};
   bool changed = false;
   for (json& b : root["buffers"]) {
     if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string()) continue;
@@ -137,17 +152,24 @@ std::vector<uint8_t> inline_buffers(const uint8_t* data, size_t size, const Buff
     b["uri"] = "data:application/octet-stream;base64," + base64(bytes);
     changed = true;
   }
-  if (!changed) return in;
+  if (!changed) return {};
   std::string text = root.dump();
   return std::vector<uint8_t>(text.begin(), text.end());
 }
 
-void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::Impl& impl) {
-  std::vector<uint8_t> bytes = inline_buffers(data, size, loader, impl.max_memory);
-  impl.doc = gltf::parse_document(bytes.data(), bytes.size(), "", "input", /*external_files=*/false, impl.max_memory);
+// Reads the document and lists its compressed primitives: what the JSON and each stream header
+// say, checked, without building any primitive (Impl::use does that).
+void open_document(const uint8_t* data, size_t size, const BufferLoader& loader, File::Impl& impl) {
+  const std::vector<uint8_t> inlined = inline_buffers(data, size, loader, impl.max_memory);
+  if (!inlined.empty()) {
+    data = inlined.data();
+    size = inlined.size();
+  }
+  impl.doc = gltf::parse_document(data, size, "", "input", /*external_files=*/false, impl.max_memory);
   gltf::Document& doc = impl.doc;
-  // What the open keeps beyond the input: decoded buffers (Draco, meshopt), then per primitive
-  // its frame 0, connectivity and decomposition (counted below as they are made).
+  // What the open and the builds keep beyond the input: decoded buffers (Draco, meshopt), then per
+  // primitive its frame 0, connectivity and decomposition (from the declared counts: a build
+  // never needs more than this check allowed).
   uint64_t held = 0;
   for (const auto& b : doc.buffers) held += b.size();
   held = held > size ? held - size : 0;
@@ -166,46 +188,36 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
                 "the file requires extension " + n + ", which this loader does not support", ErrorKind::unsupported);
       }
   for (const container::CompressedInfo& c : container::list_compressed(doc)) {
-    File::Impl::Prim p;
+    auto owned = std::make_unique<File::Impl::Prim>();
+    File::Impl::Prim& p = *owned;
     const json& prim = doc.json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.primitive)];
-    std::string where = "meshes[" + std::to_string(c.mesh) + "].primitives[" + std::to_string(c.primitive) + "]";
-    container::detail::ParsedExtension ext =
-        container::detail::parse_extension(doc, prim["extensions"][container::kExtensionName], where);
-    p.header = ext.header;
-    p.chunks = ext.chunks;
+    const std::string& where = p.where =
+        "meshes[" + std::to_string(c.mesh) + "].primitives[" + std::to_string(c.primitive) + "]";
+    p.ext = container::detail::parse_extension(doc, prim["extensions"][container::kExtensionName], where);
+    p.header = p.ext.header;
+    p.chunks = p.ext.chunks;
     const size_t accessors = gltf::detail::array_size(doc.json, "accessors", doc.name);
     const json* attributes = gltf::detail::member(prim, "attributes");
     require(attributes && attributes->is_object(), where + ": has no attributes");
     const size_t position = gltf::detail::get_index(*attributes, "POSITION", accessors, where + ".attributes");
-    p.weld = container::detail::primitive_weld(ext, gltf::accessor_info(doc, int(position)).count, where);
-    const uint32_t V = p.weld.vertex_count;  // glTF vertices (the stream codes p.weld.point_count points)
+    const size_t V = gltf::accessor_info(doc, int(position)).count;
+    require(V <= UINT32_MAX, where + ": too many vertices");
     require(!prim.contains("mode") || (prim["mode"].is_number_integer() && prim["mode"].get<int64_t>() == 4),
             where + ": must be a triangle list (mode 4)", ErrorKind::unsupported);
     require(prim.contains("indices"), where + ": has no indices");
-    p.indices = gltf::read_indices(doc, int(gltf::detail::get_index(prim, "indices", accessors, where)));
-    require(p.indices.size() % 3 == 0, where + ": index count is not a multiple of 3");
-    for (uint32_t i : p.indices) require(i < V, where + ": index out of range");
+    p.indices_accessor = int(gltf::detail::get_index(prim, "indices", accessors, where));
+    const size_t index_count = gltf::accessor_info(doc, p.indices_accessor).count;
+    require(index_count % 3 == 0, where + ": index count is not a multiple of 3");
     require(prim.contains("targets") && prim["targets"].is_array() && prim["targets"].size() + 1 == p.header.frame_count,
             where + ": the number of morph targets does not match the stream's frames");
     // Decomposition: a few tens of bytes per vertex and index; frame 0, the seam groups, the weld.
-    take(uint64_t(V) * (64 + 12 + 8) + uint64_t(p.indices.size()) * 48, "connectivity and decomposition");
-    DecomposeOptions d;
-    d.layer_count = int(p.header.layer_count);
-    const std::vector<uint32_t> point_triangles = container::detail::point_indices(p.weld, p.indices);
-    p.layers = decompose(point_triangles.data(), point_triangles.size(), p.weld.point_count, d);
-    check_layers_match(p.header, p.layers);
+    take(uint64_t(V) * (64 + 12 + 8) + uint64_t(index_count) * 48, "connectivity and decomposition");
     for (auto it = attributes->begin(); it != attributes->end(); ++it) {
       if (it.key() == "POSITION") continue;
       const int index = int(gltf::detail::index_value(*it, accessors, where + ".attributes." + it.key()));
       gltf::AccessorInfo ai = gltf::accessor_info(doc, index);
       require(ai.count == V && ai.components <= 4, where + ".attributes." + it.key() + ": not a per-vertex attribute");
-      Attribute a;
-      a.name = it.key();
-      a.component_type = ai.component_type;
-      a.components = ai.components;
-      a.normalized = ai.normalized;
-      a.data = container::detail::accessor_bytes(doc, index);
-      p.attributes.push_back(std::move(a));
+      p.attribute_accessors.emplace_back(it.key(), index);
     }
     for (const char* name : {"NORMAL", "TANGENT"}) {
       std::vector<int> per_target;
@@ -217,7 +229,7 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
         if (acc >= 0) {
           gltf::AccessorInfo ai = gltf::accessor_info(doc, acc);
           require(ai.count == V && ai.components == 3, tw + ": not a VEC3 per vertex");
-          require(ext.stored_normals || std::string(name) != "NORMAL",
+          require(p.ext.stored_normals || std::string(name) != "NORMAL",
                   tw + ": a stored NORMAL target, but the extension does not say \"normals\": \"stored\"");
           any = true;
         }
@@ -227,7 +239,7 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     }
     PrimitiveInfo& info = p.info;
     info.tangent_targets = p.stored_targets.count("TANGENT") > 0;
-    if (ext.stored_normals)
+    if (p.ext.stored_normals)
       info.normals = p.stored_targets.count("NORMAL") ? "stored" : "";
     else if (attributes->contains("NORMAL"))
       info.normals = "regenerated";
@@ -235,30 +247,67 @@ void build(const uint8_t* data, size_t size, const BufferLoader& loader, File::I
     info.primitive = c.primitive;
     const json& mesh = doc.json["meshes"][size_t(c.mesh)];
     if (mesh.contains("name") && mesh["name"].is_string()) info.name = mesh["name"].get<std::string>();
-    info.vertex_count = V;
-    info.triangle_count = uint32_t(p.indices.size() / 3);
+    info.vertex_count = uint32_t(V);
+    info.triangle_count = uint32_t(index_count / 3);
     info.frame_count = p.header.frame_count;
     info.layer_count = p.header.layer_count;
-    // glTF vertices per layer (a point's copies are in its layer).
-    info.layer_vertex_counts.assign(p.header.layer_count, 0);
-    for (uint32_t v = 0; v < V; ++v) ++info.layer_vertex_counts[p.layers.layer_of_vertex[p.weld.point_of_vertex[v]] - 1];
     info.layer_bytes = c.layer_bytes;
     info.step = p.header.step;
     info.error_bound = p.header.error_bound;
     auto times = gltf::detail::animation_frame_times(doc, size_t(c.mesh), p.header.frame_count - 1);
     info.times = times ? *times : gltf::detail::default_frame_times(p.header.frame_count);
-    impl.prims.push_back(std::move(p));
+    impl.prims.push_back(std::move(owned));
     impl.cursors.push_back(std::make_unique<File::Impl::Cursor>());
   }
-  // Frame 0 of every primitive (for normals' seam groups), now that the chunk views are final.
-  for (File::Impl::Prim& p : impl.prims) {
-    SequenceDecoder decoder(p.header, p.chunks, p.layers, p.header.layer_count, impl.max_memory);
-    std::vector<float> points(size_t(p.header.vertex_count) * 3);
-    uint32_t index = 0;
-    require(decoder.next(points.data(), &index) && index == 0, "the stream does not start with frame 0");
-    p.frame0 = container::detail::gather_positions(points, p.weld.point_count, 1, p.weld.point_of_vertex);
-  }
 }
+
+// The rest of a listed primitive: connectivity, weld, decomposition, static attributes, frame 0.
+void build_primitive(const gltf::Document& doc, uint64_t max_memory, File::Impl::Prim& p) {
+  const std::string& where = p.where;
+  p.attributes.clear();  // every other field is assigned below
+  p.weld = container::detail::primitive_weld(p.ext, p.info.vertex_count, where);
+  const uint32_t V = p.weld.vertex_count;  // glTF vertices (the stream codes p.weld.point_count points)
+  p.indices = gltf::read_indices(doc, p.indices_accessor);
+  for (uint32_t i : p.indices) require(i < V, where + ": index out of range");
+  DecomposeOptions d;
+  d.layer_count = int(p.header.layer_count);
+  const std::vector<uint32_t> point_triangles = container::detail::point_indices(p.weld, p.indices);
+  p.layers = decompose(point_triangles.data(), point_triangles.size(), p.weld.point_count, d);
+  check_layers_match(p.header, p.layers);
+  for (const auto& [name, index] : p.attribute_accessors) {
+    const gltf::AccessorInfo ai = gltf::accessor_info(doc, index);
+    Attribute a;
+    a.name = name;
+    a.component_type = ai.component_type;
+    a.components = ai.components;
+    a.normalized = ai.normalized;
+    a.data = container::detail::accessor_bytes(doc, index);
+    p.attributes.push_back(std::move(a));
+  }
+  // glTF vertices per layer (a point's copies are in its layer).
+  p.layer_vertex_counts.assign(p.header.layer_count, 0);
+  for (uint32_t v = 0; v < V; ++v) ++p.layer_vertex_counts[p.layers.layer_of_vertex[p.weld.point_of_vertex[v]] - 1];
+  // Frame 0 (deltas and normals' seam groups).
+  SequenceDecoder decoder(p.header, p.chunks, p.layers, p.header.layer_count, max_memory);
+  std::vector<float> points(size_t(p.header.vertex_count) * 3);
+  uint32_t index = 0;
+  require(decoder.next(points.data(), &index) && index == 0, "the stream does not start with frame 0");
+  p.frame0 = container::detail::gather_positions(points, p.weld.point_count, 1, p.weld.point_of_vertex);
+}
+
+}  // namespace
+
+const File::Impl::Prim& File::Impl::use(size_t index) const {
+  Prim& p = *prims[index];
+  std::lock_guard<std::mutex> lock(p.build);
+  if (!p.built) {
+    build_primitive(doc, max_memory, p);  // a failure leaves built false: the next use tries again, failing the same way
+    p.built = true;
+  }
+  return p;
+}
+
+namespace {
 
 // The glTF vertices of layers 1..max_layer (those of their points); empty for all layers.
 std::vector<uint32_t> kept_vertices(const File::Impl::Prim& p, uint32_t max_layer) {
@@ -322,7 +371,7 @@ Status File::open(const uint8_t* data, size_t size, const BufferLoader& loader, 
     require(data != nullptr || size == 0, "no data");
     auto impl = std::make_shared<Impl>();
     impl->max_memory = options.max_memory;
-    build(data, size, loader, *impl);
+    open_document(data, size, loader, *impl);
     out->impl_ = std::move(impl);
   });
 }
@@ -343,13 +392,13 @@ size_t File::primitive_count() const { return impl_ ? impl_->prims.size() : 0; }
 const PrimitiveInfo& File::primitive(size_t index) const {
   static const PrimitiveInfo empty{};
   if (!impl_ || index >= impl_->prims.size()) return empty;
-  return impl_->prims[index].info;
+  return impl_->prims[index]->info;
 }
 
 Status File::decode_static(size_t index, uint32_t max_layer, StaticMesh* out) const {
   if (!impl_ || index >= impl_->prims.size() || !out) return invalid("no such primitive");
   return guarded([&] {
-    const Impl::Prim& p = impl_->prims[index];
+    const Impl::Prim& p = impl_->use(index);
     uint32_t l = clamp_layer(p, max_layer);
     StaticMesh m;
     m.original_vertex = kept_vertices(p, l);
@@ -373,10 +422,52 @@ Status File::decode_static(size_t index, uint32_t max_layer, StaticMesh* out) co
   });
 }
 
+Status File::layer_vertex_counts(size_t index, std::vector<uint32_t>* out) const {
+  if (!impl_ || index >= impl_->prims.size() || !out) return invalid("no such primitive");
+  return guarded([&] { *out = impl_->use(index).layer_vertex_counts; });
+}
+
+Status File::decode_indices(size_t index, uint32_t max_layer, uint32_t* out, size_t capacity, size_t* count) const {
+  if (!impl_ || index >= impl_->prims.size() || !count) return invalid("no such primitive");
+  return guarded([&] {
+    const Impl::Prim& p = impl_->use(index);
+    const uint32_t l = clamp_layer(p, max_layer);
+    const std::vector<uint32_t> lod = l < p.header.layer_count ? lod_triangles(p, l, kept_vertices(p, l)) : std::vector<uint32_t>();
+    const std::vector<uint32_t>& indices = l < p.header.layer_count ? lod : p.indices;
+    *count = indices.size();
+    if (out) std::copy_n(indices.begin(), std::min(capacity, indices.size()), out);
+  });
+}
+
+Status File::decode_attribute(size_t index, uint32_t max_layer, const std::string& name, void* out, size_t capacity,
+                              size_t* bytes, Attribute* layout) const {
+  if (!impl_ || index >= impl_->prims.size() || !bytes) return invalid("no such primitive");
+  return guarded([&] {
+    const Impl::Prim& p = impl_->use(index);
+    auto a = std::find_if(p.attributes.begin(), p.attributes.end(), [&](const Attribute& x) { return x.name == name; });
+    require(a != p.attributes.end(), "no static attribute " + name, ErrorKind::invalid_argument);
+    if (layout) {
+      layout->name = a->name;
+      layout->component_type = a->component_type;
+      layout->components = a->components;
+      layout->normalized = a->normalized;
+      layout->data.clear();
+    }
+    const std::vector<uint32_t> kept = kept_vertices(p, clamp_layer(p, max_layer));
+    const size_t element = p.weld.vertex_count ? a->data.size() / p.weld.vertex_count : 0;
+    *bytes = kept.empty() ? a->data.size() : kept.size() * element;
+    if (!out) return;
+    uint8_t* to = static_cast<uint8_t*>(out);
+    if (kept.empty()) std::copy_n(a->data.begin(), std::min(capacity, a->data.size()), to);
+    for (size_t i = 0; i < kept.size() && (i + 1) * element <= capacity; ++i)
+      std::memcpy(to + i * element, a->data.data() + size_t(kept[i]) * element, element);
+  });
+}
+
 Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool deltas, float* out) const {
   if (!out) return invalid("no output buffer");
   if (!impl_ || index >= impl_->prims.size()) return invalid("no such primitive");
-  const Impl::Prim& p = impl_->prims[index];
+  const Impl::Prim& p = *impl_->prims[index];
   if (frame >= p.header.frame_count) return invalid("frame " + std::to_string(frame) + " is out of range");
   Impl::Cursor& c = *impl_->cursors[index];
   std::unique_lock<std::mutex> lock(c.mutex, std::try_to_lock);
@@ -392,6 +483,7 @@ Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool
     return s;
   }
   Status status = guarded([&] {
+    impl_->use(index);  // p, built
     uint32_t l = clamp_layer(p, max_layer);
     if (!c.decoder || c.max_layer != l) {
       c.decoder.reset();
@@ -413,7 +505,7 @@ Status File::decode_frame(size_t index, uint32_t frame, uint32_t max_layer, bool
 Status File::compute_normals(size_t index, uint32_t max_layer, const float* positions, float* normals) const {
   if (!impl_ || index >= impl_->prims.size() || !positions || !normals) return invalid("no such primitive");
   return guarded([&] {
-    const Impl::Prim& p = impl_->prims[index];
+    const Impl::Prim& p = impl_->use(index);
     uint32_t l = clamp_layer(p, max_layer);
     std::vector<uint32_t> kept = kept_vertices(p, l);
     if (kept.empty()) {
@@ -430,10 +522,11 @@ Status File::compute_normals(size_t index, uint32_t max_layer, const float* posi
 
 Status File::decode_target(size_t index, uint32_t frame, uint32_t max_layer, const std::string& name, float* out) const {
   if (!impl_ || index >= impl_->prims.size() || !out) return Status::failure("no such primitive", ErrorCode::invalid_argument);
-  const Impl::Prim& p = impl_->prims[index];
+  const Impl::Prim& p = *impl_->prims[index];
   if (frame >= p.header.frame_count)
     return Status::failure("frame " + std::to_string(frame) + " is out of range", ErrorCode::invalid_argument);
   return guarded([&] {
+    impl_->use(index);  // p, built
     const uint32_t l = clamp_layer(p, max_layer);
     const std::vector<uint32_t> kept = kept_vertices(p, l);
     const size_t count = kept.empty() ? p.weld.vertex_count : kept.size();
@@ -479,7 +572,7 @@ Status FrameDecoder::open(const File& file, size_t index, uint32_t max_layer, bo
   return guarded([&] {
     auto s = std::make_unique<State>();
     s->file = file.impl_;
-    s->prim = &file.impl_->prims[index];
+    s->prim = &file.impl_->use(index);
     const File::Impl::Prim& p = *s->prim;
     uint32_t l = clamp_layer(p, max_layer);
     s->kept = kept_vertices(p, l);

@@ -134,43 +134,40 @@ int strata_get_layers(const strata_file* file, size_t index, uint32_t* vertex_co
                       size_t capacity, size_t* count) {
   const strata::PrimitiveInfo* p = primitive(file, index);
   if (!p) return STRATA_ERROR_INVALID_ARGUMENT;
-  copy_out(p->layer_vertex_counts, vertex_counts, capacity, count);
+  std::vector<uint32_t> vertices;
+  const strata::Status s = file->file.layer_vertex_counts(index, &vertices);
+  if (!s) return -int(s.code);
+  copy_out(vertices, vertex_counts, capacity, count);
   return copy_out(p->layer_bytes, bytes, capacity, nullptr);
 }
 
 uint32_t strata_vertex_count(const strata_file* file, size_t index, uint32_t max_layer) {
-  const strata::PrimitiveInfo* p = primitive(file, index);
-  if (!p) return 0;
-  if (max_layer == 0 || max_layer > p->layer_count) max_layer = p->layer_count;
+  std::vector<uint32_t> vertices;
+  if (!file || !file->file.layer_vertex_counts(index, &vertices)) return 0;
+  if (max_layer == 0 || max_layer > vertices.size()) max_layer = uint32_t(vertices.size());
   uint32_t n = 0;
-  for (uint32_t l = 0; l < max_layer; ++l) n += p->layer_vertex_counts[l];
+  for (uint32_t l = 0; l < max_layer; ++l) n += vertices[l];
   return n;
 }
 
 int strata_decode_indices(const strata_file* file, size_t index, uint32_t max_layer, uint32_t* indices,
                           size_t capacity, size_t* count, char* error, size_t error_size) {
   if (!file || !count) return invalid("no file or count", error, error_size);
-  strata::StaticMesh m;
-  strata::Status s = file->file.decode_static(index, max_layer, &m);
-  if (!s) return report(s, error, error_size);
-  return copy_out(m.indices, indices, capacity, count);
+  return report(file->file.decode_indices(index, max_layer, indices, capacity, count), error, error_size);
 }
 
 int strata_decode_attribute(const strata_file* file, size_t index, uint32_t max_layer, const char* name, void* data,
                             size_t capacity, size_t* bytes, int* component_type, int* components, char* error,
                             size_t error_size) {
   if (!file || !name) return invalid("no file or name", error, error_size);
-  strata::StaticMesh m;
-  strata::Status s = file->file.decode_static(index, max_layer, &m);
+  strata::Attribute layout;
+  size_t size = 0;
+  const strata::Status s = file->file.decode_attribute(index, max_layer, name, data, capacity, &size, &layout);
   if (!s) return report(s, error, error_size);
-  for (const strata::Attribute& a : m.attributes) {
-    if (a.name != name) continue;
-    if (component_type) *component_type = a.component_type;
-    if (components) *components = a.components;
-    return copy_out(a.data, static_cast<uint8_t*>(data), capacity, bytes);
-  }
-  return report(strata::Status::failure(std::string("no static attribute ") + name, strata::ErrorCode::invalid_argument),
-                error, error_size);
+  if (bytes) *bytes = size;
+  if (component_type) *component_type = layout.component_type;
+  if (components) *components = layout.components;
+  return STRATA_OK;
 }
 
 int strata_decode_frame(const strata_file* file, size_t index, uint32_t frame, uint32_t max_layer, int deltas,

@@ -66,7 +66,9 @@ TEST_F(Loader, ListsThePrimitive) {
   EXPECT_EQ(p.frame_count, reference_.frame_count());
   EXPECT_EQ(p.triangle_count, reference_.triangle_count());
   EXPECT_EQ(p.layer_count, 4u);
-  EXPECT_EQ(p.layer_vertex_counts.size(), 4u);
+  std::vector<uint32_t> layer_vertex_counts;
+  ASSERT_TRUE(file_.layer_vertex_counts(0, &layer_vertex_counts).ok);
+  EXPECT_EQ(layer_vertex_counts.size(), 4u);
   EXPECT_EQ(p.times, reference_.times);
   EXPECT_GT(p.step, 0);
   // uv-seam's seam copies are welded (spec: "Welded vertices"), so every test of this fixture
@@ -75,10 +77,12 @@ TEST_F(Loader, ListsThePrimitive) {
   ASSERT_TRUE(ext.contains("weldMap"));
   EXPECT_LT(ext["vertexCount"].get<uint32_t>(), p.vertex_count);
   uint32_t vertices = 0;
-  for (uint32_t n : p.layer_vertex_counts) vertices += n;
+  for (uint32_t n : layer_vertex_counts) vertices += n;
   EXPECT_EQ(vertices, p.vertex_count) << "layer_vertex_counts count glTF vertices";
 }
 
+// The primitive is built on its first use: the open succeeds, every use fails with the weldMap's
+// error, and keeps failing.
 TEST(LoaderWeld, MalformedWeldMapIsAStatus) {
   // Vertex 0 marked as a copy: the map no longer matches the stream's points.
   gltf::Document doc = gltf::read_document(std::string(STRATA_SOURCE_DIR) + "/samples/uv-seam.glb");
@@ -91,9 +95,25 @@ TEST(LoaderWeld, MalformedWeldMapIsAStatus) {
   gltf::write_document(coded, dir + "/bad.glb", container::write_options());
   const std::vector<uint8_t> bytes = slurp(dir + "/bad.glb");
   File file;
-  const Status s = File::open(bytes.data(), bytes.size(), BufferLoader(), &file);
-  EXPECT_FALSE(s.ok);
-  EXPECT_NE(s.message.find("weldMap"), std::string::npos) << s.message;
+  ASSERT_TRUE(File::open(bytes.data(), bytes.size(), BufferLoader(), &file).ok);
+  EXPECT_EQ(file.primitive(0).frame_count, coded.json["meshes"][0]["primitives"][0]["targets"].size() + 1);
+  StaticMesh m;
+  FrameDecoder d;
+  std::vector<uint32_t> counts;
+  for (int again = 0; again < 2; ++again)
+    for (const Status& s : {file.decode_static(0, 0, &m), d.open(file, 0), file.layer_vertex_counts(0, &counts)}) {
+      EXPECT_EQ(s.code, ErrorCode::corrupt);
+      EXPECT_NE(s.message.find("weldMap"), std::string::npos) << s.message;
+    }
+  char error[256] = "";
+  strata_file* c = strata_open(bytes.data(), bytes.size(), nullptr, nullptr, error, sizeof error);
+  ASSERT_NE(c, nullptr) << error;
+  size_t count = 0;
+  EXPECT_EQ(strata_decode_indices(c, 0, 0, nullptr, 0, &count, error, sizeof error), STRATA_ERROR_CORRUPT);
+  EXPECT_NE(std::string(error).find("weldMap"), std::string::npos) << error;
+  EXPECT_EQ(strata_get_layers(c, 0, nullptr, nullptr, 0, &count), STRATA_ERROR_CORRUPT);
+  EXPECT_EQ(strata_vertex_count(c, 0, 0), 0u);
+  strata_close(c);
 }
 
 TEST_F(Loader, SequentialFramesMatchTheContainerDecoder) {
@@ -117,6 +137,28 @@ TEST_F(Loader, SequentialFramesMatchTheContainerDecoder) {
   EXPECT_EQ(expected, reference_.frame_count());
 }
 
+bool same_bytes(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+// The indices of the frames d gives until it is done; with `sequential` (every frame of a
+// sequential decode), each frame's bytes are checked against it.
+std::vector<uint32_t> remaining_frames(FrameDecoder& d, const std::vector<std::vector<float>>* sequential = nullptr) {
+  std::vector<uint32_t> got;
+  std::vector<float> frame(size_t(d.vertex_count()) * 3);
+  for (;;) {
+    uint32_t f = 0;
+    bool done = false;
+    const Status s = d.next(frame.data(), &f, &done);
+    EXPECT_TRUE(s.ok) << s.message;
+    if (!s || done) return got;
+    if (sequential) {
+      EXPECT_TRUE(f < sequential->size() && same_bytes(frame, (*sequential)[f])) << "frame " << f;
+    }
+    got.push_back(f);
+  }
+}
+
 TEST_F(Loader, RandomFrameAndDeltasAndRange) {
   std::vector<float> a(size_t(reference_.vertex_count) * 3), b(a.size()), base(a.size());
   ASSERT_TRUE(file_.decode_frame(0, 0, 0, false, base.data()).ok);
@@ -131,15 +173,7 @@ TEST_F(Loader, RandomFrameAndDeltasAndRange) {
   }
   FrameDecoder d;
   ASSERT_TRUE(d.open(file_, 0, 0, false, 10, 13).ok);
-  std::vector<uint32_t> got;
-  for (;;) {
-    uint32_t f = 0;
-    bool done = false;
-    ASSERT_TRUE(d.next(a.data(), &f, &done).ok);
-    if (done) break;
-    got.push_back(f);
-  }
-  EXPECT_EQ(got, (std::vector<uint32_t>{10, 11, 12}));
+  EXPECT_EQ(remaining_frames(d), (std::vector<uint32_t>{10, 11, 12}));
   EXPECT_FALSE(file_.decode_frame(0, 1000, 0, false, a.data()).ok);
 }
 
@@ -181,30 +215,6 @@ TEST_F(Loader, DecodeFrameInAnyOrderEqualsTheStreamedDecode) {
   EXPECT_EQ(out, full[1]);
 }
 
-TEST(LoaderPlayback, SequentialDecodeFrameCostsOneFrameEach) {
-  // 240 frames: restarting from the stream start for every frame would decode ~120x as many
-  // frames as one streamed pass; continuing the kept decoder decodes each frame once.
-  const std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/loader/playback";
-  fs::create_directories(dir);
-  gltf::Document doc = gltf::make_sequence_document(synth::cloth_sheet(16, 240));
-  doc.name = "cloth.glb";
-  gltf::write_document(container::encode_document(doc, {}).document, dir + "/c.glb", container::write_options());
-  std::vector<uint8_t> bytes = slurp(dir + "/c.glb");
-  File file;
-  ASSERT_TRUE(File::open(bytes.data(), bytes.size(), BufferLoader(), &file).ok);
-  const uint32_t F = file.primitive(0).frame_count;
-  ASSERT_EQ(F, 240u);
-  std::vector<float> frame(size_t(file.primitive(0).vertex_count) * 3);
-  using clock = std::chrono::steady_clock;
-  auto t0 = clock::now();
-  for (int repeat = 0; repeat < 3; ++repeat) ASSERT_EQ(all_frames(file, 0).size(), F);
-  double streamed = std::chrono::duration<double>(clock::now() - t0).count() / 3;
-  t0 = clock::now();
-  for (uint32_t k = 0; k < F; ++k) ASSERT_TRUE(file.decode_frame(0, k, 0, false, frame.data()).ok);
-  double by_frame = std::chrono::duration<double>(clock::now() - t0).count();
-  EXPECT_LT(by_frame, 10 * streamed + 0.01) << "decode_frame k = 0..F-1: " << by_frame << " s, one pass " << streamed << " s";
-}
-
 // A synthetic cloth animation (V = (n+1)^2 vertices) encoded with the given key-frame interval
 // (written under the test's scratch folder).
 std::vector<uint8_t> encoded_cloth(const std::string& name, int n, int frames, uint32_t keyframe_interval) {
@@ -224,10 +234,6 @@ File open_file(const std::vector<uint8_t>& bytes) {
   File file;
   EXPECT_TRUE(File::open(bytes.data(), bytes.size(), BufferLoader(), &file).ok);
   return file;
-}
-
-bool same_bytes(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
 // issue 17: after FrameDecoder::seek(k) and strata_decoder_seek, next() gives frame k and the
@@ -282,17 +288,8 @@ TEST(LoaderSeek, FramesAfterASeekEqualTheSequentialDecode) {
     EXPECT_EQ(range.seek(9).code, ErrorCode::invalid_argument);
     EXPECT_EQ(range.seek(20).code, ErrorCode::invalid_argument);
     ASSERT_TRUE(range.seek(15).ok);
+    EXPECT_EQ(remaining_frames(range, &sequential), (std::vector<uint32_t>{15, 16, 17, 18, 19}));
     std::vector<float> frame(sequential[0].size());
-    std::vector<uint32_t> got;
-    for (;;) {
-      uint32_t f = 0;
-      bool done = false;
-      ASSERT_TRUE(range.next(frame.data(), &f, &done).ok);
-      if (done) break;
-      EXPECT_TRUE(same_bytes(frame, sequential[f])) << f;
-      got.push_back(f);
-    }
-    EXPECT_EQ(got, (std::vector<uint32_t>{15, 16, 17, 18, 19}));
     // The grid output after a seek equals the float frame's grid.
     FrameDecoder grid;
     ASSERT_TRUE(grid.open(file, 0).ok);
@@ -327,10 +324,12 @@ TEST(LoaderSeek, FramesAfterASeekEqualTheSequentialDecode) {
   EXPECT_EQ(closed.seek(0).code, ErrorCode::invalid_argument);
 }
 
-// decode_frame seeks its kept decoder: played backwards, a stream with key frames every 8 frames
-// costs at most a segment per frame (it restarted from the stream start before: ~F/2 frames each).
-TEST(LoaderPlayback, BackwardDecodeFrameCostsAtMostASegmentEach) {
-  File file = open_file(encoded_cloth("backwards", 16, 240, 8));
+// decode_frame keeps a decoder per primitive. 240 frames with key frames every 8: played forwards,
+// each frame costs one frame (restarting from the stream start for every frame would decode ~120x
+// as many frames as one streamed pass); played backwards, each costs at most a segment (a seek of
+// the kept decoder: it restarted from the stream start before, ~100x a pass).
+TEST(LoaderPlayback, DecodeFrameCostsAFrameForwardsAndASegmentBackwards) {
+  File file = open_file(encoded_cloth("playback", 16, 240, 8));
   const uint32_t F = file.primitive(0).frame_count;
   ASSERT_EQ(F, 240u);
   std::vector<float> frame(size_t(file.primitive(0).vertex_count) * 3);
@@ -339,16 +338,21 @@ TEST(LoaderPlayback, BackwardDecodeFrameCostsAtMostASegmentEach) {
   for (int repeat = 0; repeat < 3; ++repeat) ASSERT_EQ(all_frames(file, 0).size(), F);
   const double streamed = std::chrono::duration<double>(clock::now() - t0).count() / 3;
   t0 = clock::now();
+  for (uint32_t k = 0; k < F; ++k) ASSERT_TRUE(file.decode_frame(0, k, 0, false, frame.data()).ok);
+  const double forwards = std::chrono::duration<double>(clock::now() - t0).count();
+  EXPECT_LT(forwards, 10 * streamed + 0.01) << "decode_frame k = 0..F-1: " << forwards << " s, one pass " << streamed << " s";
+  t0 = clock::now();
   for (uint32_t k = F; k-- > 0;) ASSERT_TRUE(file.decode_frame(0, k, 0, false, frame.data()).ok);
   const double backwards = std::chrono::duration<double>(clock::now() - t0).count();
   EXPECT_LT(backwards, 30 * streamed + 0.01) << "decode_frame k = F-1..0: " << backwards << " s, one pass " << streamed << " s";
 }
 
 TEST_F(Loader, CoarseLayers) {
-  const PrimitiveInfo& p = file_.primitive(0);
   StaticMesh m;
   ASSERT_TRUE(file_.decode_static(0, 2, &m).ok);
-  uint32_t expected = p.layer_vertex_counts[0] + p.layer_vertex_counts[1];
+  std::vector<uint32_t> layer_vertex_counts;
+  ASSERT_TRUE(file_.layer_vertex_counts(0, &layer_vertex_counts).ok);
+  uint32_t expected = layer_vertex_counts[0] + layer_vertex_counts[1];
   EXPECT_EQ(m.vertex_count, expected);
   EXPECT_EQ(m.original_vertex.size(), expected);
   EXPECT_FALSE(m.indices.empty());
@@ -505,6 +509,63 @@ TEST(LoaderNormals, TargetsEqualTheContainerDecoder) {
   }
 }
 
+// issue 17: indices and attributes fetched one at a time (C++ and C) are decode_static's, for all
+// layers and for layers 1..2, into the caller's memory: capacity 0 asks for the size, a short
+// buffer gets a prefix.
+TEST(LoaderStatic, IndicesAndAttributesOneAtATime) {
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/test-scratch/loader/static";
+  fs::create_directories(dir);
+  container::ContainerOptions o;
+  o.layers.layer_count = 3;
+  gltf::write_document(container::encode_document(test::authored_normals_animation(), o).document, dir + "/c.glb",
+                       container::write_options());
+  const std::vector<uint8_t> bytes = slurp(dir + "/c.glb");
+  File file = open_file(bytes);
+  char error[256] = "";
+  strata_file* c = strata_open(bytes.data(), bytes.size(), nullptr, nullptr, error, sizeof error);
+  ASSERT_NE(c, nullptr) << error;
+  for (uint32_t max_layer : {0u, 2u}) {
+    StaticMesh m;
+    ASSERT_TRUE(file.decode_static(0, max_layer, &m).ok);
+    ASSERT_GE(m.attributes.size(), 2u);
+    size_t count = 0;
+    ASSERT_TRUE(file.decode_indices(0, max_layer, nullptr, 0, &count).ok);
+    ASSERT_EQ(count, m.indices.size());
+    std::vector<uint32_t> indices(count + 1, 7);
+    ASSERT_TRUE(file.decode_indices(0, max_layer, indices.data(), count, &count).ok);
+    EXPECT_EQ(std::vector<uint32_t>(indices.begin(), indices.end() - 1), m.indices);
+    EXPECT_EQ(indices.back(), 7u);
+    std::vector<uint32_t> prefix(5, 0);
+    ASSERT_TRUE(file.decode_indices(0, max_layer, prefix.data(), prefix.size(), &count).ok);
+    EXPECT_EQ(prefix, std::vector<uint32_t>(m.indices.begin(), m.indices.begin() + 5));
+    ASSERT_EQ(strata_decode_indices(c, 0, max_layer, indices.data(), count, &count, error, sizeof error), STRATA_OK);
+    EXPECT_EQ(std::vector<uint32_t>(indices.begin(), indices.end() - 1), m.indices);
+    for (const Attribute& a : m.attributes) {
+      size_t size = 0;
+      Attribute layout;
+      ASSERT_TRUE(file.decode_attribute(0, max_layer, a.name, nullptr, 0, &size, &layout).ok) << a.name;
+      ASSERT_EQ(size, a.data.size());
+      EXPECT_EQ(layout.component_type, a.component_type);
+      EXPECT_EQ(layout.components, a.components);
+      EXPECT_EQ(layout.normalized, a.normalized);
+      std::vector<uint8_t> data(size);
+      ASSERT_TRUE(file.decode_attribute(0, max_layer, a.name, data.data(), data.size(), &size).ok);
+      EXPECT_EQ(data, a.data) << a.name;
+      int type = 0, components = 0;
+      std::fill(data.begin(), data.end(), 0);
+      ASSERT_EQ(strata_decode_attribute(c, 0, max_layer, a.name.c_str(), data.data(), data.size(), &size, &type,
+                                        &components, error, sizeof error),
+                STRATA_OK);
+      EXPECT_EQ(data, a.data) << a.name;
+      EXPECT_EQ(type, a.component_type);
+      EXPECT_EQ(components, a.components);
+    }
+    size_t size = 0;
+    EXPECT_EQ(file.decode_attribute(0, max_layer, "COLOR_3", nullptr, 0, &size).code, ErrorCode::invalid_argument);
+  }
+  strata_close(c);
+}
+
 TEST_F(Loader, CApi) {
   char error[256] = {0};
   strata_file* f = strata_open(bytes_.data(), bytes_.size(), nullptr, nullptr, error, sizeof error);
@@ -533,7 +594,9 @@ TEST_F(Loader, CApi) {
   }
   EXPECT_EQ(n, info.frame_count);
   strata_decoder_destroy(d);
-  EXPECT_EQ(strata_vertex_count(f, 0, 1), file_.primitive(0).layer_vertex_counts[0]);
+  std::vector<uint32_t> layer_vertex_counts;
+  ASSERT_TRUE(file_.layer_vertex_counts(0, &layer_vertex_counts).ok);
+  EXPECT_EQ(strata_vertex_count(f, 0, 1), layer_vertex_counts[0]);
   EXPECT_EQ(strata_decode_frame(f, 0, 3, 0, 0, frame.data(), error, sizeof error), 0);
   strata_close(f);
   EXPECT_EQ(strata_open(bytes_.data(), 10, nullptr, nullptr, error, sizeof error), nullptr);
@@ -743,7 +806,9 @@ TEST_F(Loader, CApiIsComplete) {
   std::vector<uint32_t> vertices(count);
   std::vector<uint64_t> layer_bytes(count);
   ASSERT_EQ(strata_get_layers(f, 0, vertices.data(), layer_bytes.data(), count, &count), STRATA_OK);
-  EXPECT_EQ(vertices, p.layer_vertex_counts);
+  std::vector<uint32_t> layer_vertex_counts;
+  ASSERT_TRUE(file_.layer_vertex_counts(0, &layer_vertex_counts).ok);
+  EXPECT_EQ(vertices, layer_vertex_counts);
   EXPECT_EQ(layer_bytes, p.layer_bytes);
   EXPECT_EQ(strata_get_layers(f, 4, nullptr, nullptr, 0, &count), STRATA_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(strata_version(), STRATA_VERSION);

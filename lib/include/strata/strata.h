@@ -60,8 +60,7 @@ struct PrimitiveInfo {
   uint32_t vertex_count = 0;     // V (all layers)
   uint32_t triangle_count = 0;   // of the full-resolution connectivity
   uint32_t frame_count = 0;      // F: frame 0 is the base, frame k is target k-1 at weight 1
-  uint32_t layer_count = 0;      // L
-  std::vector<uint32_t> layer_vertex_counts;  // vertices of layers 1..L; layers 1..l have their sum
+  uint32_t layer_count = 0;      // L (the glTF vertices of each layer: File::layer_vertex_counts)
   std::vector<uint64_t> layer_bytes;          // bytes a client fetches per layer
   double step = 0;               // quantization step of the stream: position = float(grid * step)
   double error_bound = 0;        // max |decoded - original| per coordinate the encoder guaranteed
@@ -108,9 +107,13 @@ class File {
   File(File&&) noexcept;
   File& operator=(File&&) noexcept;
 
-  // Opens a .glb or .gltf held in memory (the bytes are copied). External buffers of a .gltf come
-  // from `loader` (may be empty for self-contained files; a GLB's extra external buffers are not
-  // supported).
+  // Opens a .glb or .gltf held in memory (the bytes are copied; `data` is not used after open
+  // returns). External buffers of a .gltf come from `loader` (may be empty for self-contained
+  // files; a GLB's extra external buffers are not supported). Open reads the JSON, the buffers
+  // and each stream header, and checks what they declare (the memory cap included); a primitive's
+  // connectivity, layer decomposition and frame 0 are built on its first use (any call below that
+  // takes its index, but primitive()), so an open costs little more than parsing, and a
+  // primitive whose connectivity or stream turns out inconsistent fails that use, with its code.
   static Status open(const uint8_t* data, size_t size, const BufferLoader& loader, File* out,
                      const OpenOptions& options = {});
   // Same, external buffers from a map uri -> bytes.
@@ -122,6 +125,18 @@ class File {
 
   // Connectivity and static attributes of layers 1..max_layer (0 = all layers).
   Status decode_static(size_t index, uint32_t max_layer, StaticMesh* out) const;
+
+  // The same parts one at a time, into the caller's memory (no StaticMesh made): the triangle
+  // list (up to `capacity` indices into `out`, *count = the number there are; out may be null to
+  // ask), and the static attribute `name` (up to `capacity` bytes, *bytes = its size, its layout
+  // in *layout when not null, layout->data left empty). An unknown name is an invalid_argument.
+  Status decode_indices(size_t index, uint32_t max_layer, uint32_t* out, size_t capacity, size_t* count) const;
+  Status decode_attribute(size_t index, uint32_t max_layer, const std::string& name, void* out, size_t capacity,
+                          size_t* bytes, Attribute* layout = nullptr) const;
+
+  // The glTF vertices of each layer 1..L (a welded point's copies count in its layer; layers 1..l
+  // have their sum).
+  Status layer_vertex_counts(size_t index, std::vector<uint32_t>* out) const;
 
   // Frame `frame` of layers 1..max_layer into `out` (3 floats per vertex of those layers), as
   // positions or as deltas to frame 0. The File keeps one streamed decoder per primitive between

@@ -51,7 +51,9 @@ typedef struct strata_primitive_info {
 } strata_primitive_info;
 
 /* Opens a .glb/.gltf in memory (copied). callback may be NULL for self-contained files.
- * Returns NULL on failure. */
+ * Returns NULL on failure. As strata::File::open, a primitive's connectivity, decomposition and
+ * frame 0 are built on its first use (every call with its index but strata_get_primitive_info and
+ * strata_get_frame_times), where an inconsistent primitive fails with its code. */
 strata_file* strata_open(const uint8_t* data, size_t size, strata_buffer_callback callback, void* user, char* error,
                          size_t error_size);
 /* Same with a cap on memory (bytes; see strata::OpenOptions): a file whose declared counts need
@@ -72,10 +74,12 @@ int strata_get_primitive_info(const strata_file* file, size_t index, strata_prim
  * frame_count. */
 int strata_get_frame_times(const strata_file* file, size_t index, float* times, size_t capacity, size_t* count);
 /* Per layer 1..L: its vertex count and the bytes a client fetches for it (either array may be
- * NULL): writes up to capacity entries and sets *count to layer_count. */
+ * NULL): writes up to capacity entries and sets *count to layer_count. The vertex counts need the
+ * primitive built (see strata_open): the code of its failure, if it fails. */
 int strata_get_layers(const strata_file* file, size_t index, uint32_t* vertex_counts, uint64_t* bytes,
                       size_t capacity, size_t* count);
-/* Vertices of layers 1..max_layer (0 or more than layer_count: all); 0 for a bad index. */
+/* Vertices of layers 1..max_layer (0 or more than layer_count: all); 0 for a bad index or a
+ * primitive that fails to build. */
 uint32_t strata_vertex_count(const strata_file* file, size_t index, uint32_t max_layer);
 
 /* Triangle list of layers 1..max_layer over their vertices: writes up to capacity indices and
