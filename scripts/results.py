@@ -2,7 +2,7 @@
 """Regenerates results/README.md and the rate-distortion plots in results/ from measurements.
 
 Usage: scripts/results.py [--strata build/bin/strata] [--data ../shared/data] [--quick]
-                          [--only all|web|speed|peers|parity|seek] [--baseline OTHER_STRATA]
+                          [--only all|web|speed|peers|parity|seek|loader] [--baseline OTHER_STRATA]
 
 Runs `strata bench --json` over a quantization sweep for each coder mode on the paper's
 sequences (Chicken, Cow), interpolates bpvf at the paper's KG points (log-KG linear), and
@@ -419,25 +419,98 @@ def peers_section(a):
     return lines + ratios + [""]
 
 
+LOADER_ROUNDS = 5
+
+
+def loader_section(a):
+    """What the loader costs an engine: opening dance (bench/loader/bench_open.cpp, beside the
+    --baseline build's when given) and how many 10k-vertex streams one core plays at 30 fps
+    (bench/loader/bench_streams.cpp)."""
+    import tempfile
+    bindir = os.path.dirname(a.strata)
+    lines = ["## Loader: opening a file, and streams per core", ""]
+    open_bench, streams_bench = (os.path.join(bindir, n) for n in ("strata_open_bench", "strata_streams_bench"))
+    if not os.path.exists(open_bench) or not os.path.exists(streams_bench):
+        return lines + [f"(strata_open_bench or strata_streams_bench not built in {bindir}: section skipped)", ""]
+    tmp = tempfile.mkdtemp(prefix="strata-loader-")
+    lines += [f"Measured {datetime.date.today()} on {machine()} (`scripts/results.py --only loader` regenerates this",
+              "section alone).", ""]
+    dance = os.path.join(a.data, "dance.glb")
+    if os.path.exists(dance):
+        coded = os.path.join(tmp, "dance.glb")
+        subprocess.run([a.strata, "encode", dance, "-o", coded], check=True, capture_output=True)
+        builds = [("this build", open_bench)]
+        if a.baseline and os.path.exists(os.path.join(os.path.dirname(a.baseline), "strata_open_bench")):
+            builds.insert(0, (f"before (`{a.baseline}`)", os.path.join(os.path.dirname(a.baseline), "strata_open_bench")))
+        # Wall times on a shared machine: LOADER_ROUNDS interleaved runs of each build, the best of each.
+        rows = []
+        for _ in range(LOADER_ROUNDS):
+            for i, (label, b) in enumerate(builds):
+                r = json.loads(subprocess.run([b, coded, "20"], check=True, capture_output=True, text=True).stdout)
+                if len(rows) <= i:
+                    rows.append((label, r))
+                for key in ("open_seconds", "first_use_seconds"):
+                    rows[i][1][key] = min(rows[i][1][key], r[key])
+        r0 = rows[0][1]
+        mb = lambda b: f"{b / 1e6:.2f} MB"
+        lines += [f"Opening dance ({r0['vertices']:,} vertices, {r0['frames']} frames; `strata encode` defaults: "
+                  f"{r0['file_bytes']:,} bytes) from memory with `File::open` (`build/bin/strata_open_bench FILE 20`):",
+                  f"the best wall time of {LOADER_ROUNDS} x 20 opens (rounds interleaved between the builds), and the heap the",
+                  "open takes at its peak and still holds when it returns",
+                  "(every C++ allocation, counted by the bench's operator new; the caller's copy of the file not counted).",
+                  "First use: `decode_static` and the first frame of a new FrameDecoder. One index fetch: a",
+                  "`strata_decode_indices` call into the caller's array.", "",
+                  "| loader | open | open: heap peak | open: heap held | first use | first use: heap peak | one index fetch: heap |",
+                  "|---|---|---|---|---|---|---|"]
+        for label, r in rows:
+            lines.append(f"| {label} | {1e3 * r['open_seconds']:.1f} ms | {mb(r['open_peak_bytes'])} | "
+                         f"{mb(r['open_held_bytes'])} | {1e3 * r['first_use_seconds']:.1f} ms | "
+                         f"{mb(r['first_use_peak_bytes'])} | {r['indices_call_peak_bytes']:,} B |")
+        lines.append("")
+    else:
+        lines += [f"(dance.glb not in {a.data}: the open measurement skipped)", ""]
+    out = subprocess.run([streams_bench, tmp, "2"], check=True, capture_output=True, text=True).stdout
+    rows = [json.loads(l) for l in out.splitlines() if l.strip()]
+    runs = [r for r in rows if not r.get("summary")]
+    summary = [r for r in rows if r.get("summary")][0]
+    lines += [f"Streams per core (`build/bin/strata_streams_bench DIR 2`): a {runs[0]['vertices']:,}-vertex, "
+              f"{runs[0]['frames']}-frame animation (`synth::torus(100, 100, 300)`, `strata encode` defaults, "
+              f"{runs[0]['file_bytes']:,} bytes); N FrameDecoders, one per stream, started at different frames and",
+              "stepped round-robin, one frame each per round, into interleaved 32-byte-per-vertex buffers, looping at",
+              "the end; at least 2 CPU seconds of this one thread per N. Sustained streams = vertex-frames per CPU",
+              "second / (30 fps x 10,000 vertices).", "",
+              "| streams decoded at once | M vertex-frames / CPU s | 10k-vertex 30 fps streams one core sustains |",
+              "|---|---|---|"]
+    for r in runs:
+        lines.append(f"| {r['streams_decoded']} | {r['vertex_frames_per_second'] / 1e6:.2f} | {r['sustainable_streams']:.1f} |")
+    lines += ["", f"One core sustains **{summary['sustainable_streams']:.0f}** such streams (the slowest row: "
+              f"{summary['vertex_frames_per_second'] / 1e6:.2f} M vertex-frames per second).", ""]
+    return lines
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--strata", default=os.path.join(ROOT, "build", "bin", "strata"))
     ap.add_argument("--data", default=os.path.join(ROOT, "..", "shared", "data"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results"))
     ap.add_argument("--quick", action="store_true", help="fewer sweep points (for a smoke run)")
-    ap.add_argument("--only", choices=["all", "web", "speed", "peers", "parity", "seek"], default="all",
+    ap.add_argument("--only", choices=["all", "web", "speed", "peers", "parity", "seek", "loader"], default="all",
                     help="web: regenerate only results/web.md (the WASM throughput); speed: re-measure only the "
                          "speed table of results/README.md; peers: only its table of strata beside Draco and meshopt; "
-                         "parity: only the gltfpack table; seek: only results/seek.md (random access)")
-    ap.add_argument("--baseline", help="another strata binary whose sizes the gltfpack table shows as 'before'")
+                         "parity: only the gltfpack table; seek: only results/seek.md (random access); loader: only "
+                         "its section of opening a file and streams per core")
+    ap.add_argument("--baseline", help="another strata binary whose sizes the gltfpack table shows as 'before' (and "
+                                       "whose build's strata_open_bench the loader section shows as 'before')")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    if a.only in ("speed", "peers", "parity"):
+    if a.only in ("speed", "peers", "parity", "loader"):
         readme = os.path.join(a.out, "README.md")
         if a.only == "speed":
             replace_section(readme, "Speed (", speed_section(a))
         elif a.only == "peers":
             replace_section(readme, "Peers: ", peers_section(a))
+        elif a.only == "loader":
+            replace_section(readme, "Loader: ", loader_section(a))
         else:
             replace_section(readme, "Against gltfpack -cc", parity_section(a))
         print(readme)
@@ -503,6 +576,7 @@ def main():
     lines += speed_section(a)
     lines += peers_section(a)
     lines += parity_section(a)
+    lines += loader_section(a)
     # Layer decomposition speed (Google Benchmark).
     bench_bin = os.path.join(os.path.dirname(a.strata), "strata_bench")
     if os.path.exists(bench_bin):
