@@ -191,8 +191,8 @@ void open_document(const uint8_t* data, size_t size, const BufferLoader& loader,
     auto owned = std::make_unique<File::Impl::Prim>();
     File::Impl::Prim& p = *owned;
     const json& prim = doc.json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.primitive)];
-    const std::string& where = p.where =
-        "meshes[" + std::to_string(c.mesh) + "].primitives[" + std::to_string(c.primitive) + "]";
+    p.where = "meshes[" + std::to_string(c.mesh) + "].primitives[" + std::to_string(c.primitive) + "]";
+    const std::string& where = p.where;
     p.ext = container::detail::parse_extension(doc, prim["extensions"][container::kExtensionName], where);
     p.header = p.ext.header;
     p.chunks = p.ext.chunks;
