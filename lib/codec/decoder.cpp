@@ -7,8 +7,8 @@
 #include "codec/quantizer.h"
 #include "codec/traversal.h"
 #include "common/error.h"
-#include "entropy/rans_coder.h"
 #include "entropy/residual_coder.h"
+#include "entropy/static_rans.h"
 
 namespace strata {
 
@@ -22,9 +22,8 @@ uint32_t largest_layer(const StreamHeader& h) {
 }
 
 struct LayerDecoder {
-  RansDecoder rc{nullptr, 0};
-  ResidualCoder residuals{kContextsPerLayer};
-  BitModel choice;
+  StaticRansDecoder rc;
+  const StaticTable* tables = nullptr;  // the layer's table set (kTablesPerSet tables)
 };
 
 struct DecoderIo {
@@ -34,11 +33,11 @@ struct DecoderIo {
   // Reads the residuals of one layer with a local copy of its rANS decoder, so that the decoder
   // state stays in registers over the layer instead of going through memory at every decision.
   struct Coder {
-    RansDecoder rc;
-    ResidualCoder& residuals;
+    StaticRansDecoder rc;
+    const StaticTable* tables;
     int32_t step;
     int32_t code(int ctx, size_t, int32_t prediction, int32_t& value) {
-      const int32_t r = residuals.decode(rc, ctx);
+      const int32_t r = decode_residual(rc, tables[ctx], tables[kEscapeTable]);
       int64_t v = int64_t(prediction) + int64_t(step) * r;
       if (v > kGridLimit || v < -int64_t(kGridLimit)) {  // only a corrupt stream gets here
         rc.mark_corrupt();
@@ -51,14 +50,16 @@ struct DecoderIo {
   template <class Body>
   void code_layer(uint32_t layer, Body body) {
     LayerDecoder& d = layers[layer];
-    Coder coder{d.rc, d.residuals, step};
+    Coder coder{d.rc, d.tables, step};
     body(coder);
     d.rc = coder.rc;
   }
   template <class Cost>
   int choose(uint32_t layer, Cost) {
     LayerDecoder& d = layers[layer];
-    return d.rc.decode_bit(d.choice) ? kPredictPatch : kPredictLinear;
+    const int bit = d.rc.decode(d.tables[kChoiceTable]);
+    if (bit > 1) d.rc.mark_corrupt();
+    return bit == 1 ? kPredictPatch : kPredictLinear;
   }
 };
 
@@ -97,7 +98,7 @@ struct SequenceDecoder::State {
   std::vector<int32_t> free_slots;
   std::vector<uint32_t> live;        // frames held in slots
   std::vector<LayerDecoder> decoders;
-  std::vector<uint32_t> magnitude;
+  std::vector<std::vector<StaticTable>> table_sets;  // per layer that carries a set
   TraversalScratch scratch;
   size_t next_coded = 0;
   size_t peak_bytes = 0;
@@ -105,10 +106,39 @@ struct SequenceDecoder::State {
   uint32_t next_display = 0;
   int32_t open_segment = -1;
 
+  // Checks the segment's checksums (every decoded layer's, before anything is decoded, so that
+  // a corrupt byte is reported in its layer), reads its table sets and starts its rANS decoders.
   void open(uint32_t seg) {
-    decoders.clear();
-    decoders.resize(max_layer);
-    for (uint32_t l = 0; l < max_layer; ++l) decoders[l].rc = RansDecoder(segments[l][seg].data, segments[l][seg].size);
+    decoders.assign(max_layer, LayerDecoder());
+    table_sets.resize(max_layer);
+    for (uint32_t l = 0; l < max_layer; ++l) {
+      const SegmentView v = segments[l][seg];
+      const std::string where = "layer " + std::to_string(l + 1) + " chunk, segment " + std::to_string(seg);
+      require(v.size >= 4, "stream corrupt: " + where + " is too short for its checksum");
+      const uint32_t stored = uint32_t(v.data[0]) | (uint32_t(v.data[1]) << 8) | (uint32_t(v.data[2]) << 16) | (uint32_t(v.data[3]) << 24);
+      require(crc32(v.data + 4, v.size - 4) == stored, "stream corrupt: " + where + " fails its checksum");
+    }
+    for (uint32_t l = 0; l < max_layer; ++l) {
+      const SegmentView v = segments[l][seg];
+      const uint8_t* data = v.data + 4;
+      size_t size = v.size - 4;
+      if (table_set_layer(l) == l) {
+        BitReader r(data, size);
+        std::vector<StaticTable>& set = table_sets[l];
+        set.resize(kTablesPerSet);
+        for (StaticTable& t : set) {
+          uint32_t weight[kTableSymbols];
+          read_table(r, weight);
+          t = normalize_weights(weight);
+        }
+        require(!r.overrun(), "stream corrupt: layer " + std::to_string(l + 1) + " chunk, segment " + std::to_string(seg) +
+                                  ": invalid table block");
+        data += r.bytes_used();
+        size -= r.bytes_used();
+      }
+      decoders[l].rc = StaticRansDecoder(data, size);
+      decoders[l].tables = table_sets[table_set_layer(l)].data();
+    }
     open_segment = int32_t(seg);
   }
 
@@ -140,7 +170,7 @@ struct SequenceDecoder::State {
     };
     FrameRefs f{slots[size_t(slot)].data(), &slot_memo[size_t(slot)], data(cf.past), data(cf.future)};
     DecoderIo io{decoders, header.level_step(cf.level)};
-    code_frame(*layers, header.predictor, cf, f, max_layer, magnitude.data(), scratch, io);
+    code_frame(*layers, header.predictor, cf, f, max_layer, scratch, io);
     for (uint32_t l = 0; l < max_layer; ++l)
       if (decoders[l].rc.overrun())
         throw Error("stream corrupt or truncated: layer " + std::to_string(l + 1) + " chunk ends early or holds invalid data (frame " +
@@ -166,12 +196,12 @@ struct SequenceDecoder::State {
 
   size_t working_bytes() const {
     size_t b = order.capacity() * sizeof(CodedFrame) + last_use.capacity() * 4 + slot_of.capacity() * 4 +
-               emitted.capacity() + magnitude.capacity() * 4 + decoders.capacity() * sizeof(LayerDecoder);
+               emitted.capacity() + decoders.capacity() * sizeof(LayerDecoder);
+    for (const auto& t : table_sets) b += t.capacity() * sizeof(StaticTable);
     for (const auto& s : slots) b += s.capacity() * sizeof(int32_t);
     for (const auto& m : slot_memo) b += m.bytes();
     for (const auto& p : scratch.prediction) b += p.capacity() * sizeof(int32_t);
-    b += scratch.context.capacity();
-    for (const auto& d : decoders) b += size_t(d.residuals.contexts()) * ResidualCoder::kBytesPerSet;
+    b += scratch.context.capacity() * sizeof(uint16_t);
     return b;
   }
 
@@ -219,15 +249,15 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
   s.max_layer = max_layer;
 
   // Bound the work by the data: every coded vertex costs at least 3 symbols (its residuals),
-  // each at least -log2(32753/32768) = 0.00066 bits, so a valid stream has
-  // V_decoded * F <= 4034 * bytes. The spec allows 4096 * (bytes + 16); a header claiming more is
+  // each at least -log2(4095/4096) = 0.00035 bits, so a valid stream has
+  // V_decoded * F <= 7570 * bytes. The spec allows 8192 * (bytes + 16); a header claiming more is
   // corrupt and is refused before anything is allocated or decoded.
   uint64_t bytes = 0, vertices = 0;
   for (uint32_t l = 0; l < max_layer; ++l) {
     bytes += chunks[l].size;
     vertices += header.layer_vertex_counts[l];
   }
-  require(vertices * header.frame_count <= 4096 * (bytes + 16),
+  require(vertices * header.frame_count <= 8192 * (bytes + 16),
           "stream header claims " + std::to_string(header.frame_count) + " frames, more than its " + std::to_string(bytes) +
               " bytes can hold");
 
@@ -250,7 +280,6 @@ SequenceDecoder::SequenceDecoder(const StreamHeader& header, const std::vector<C
   }
   s.slot_of.assign(header.frame_count, -1);
   s.emitted.assign(header.frame_count, 0);
-  s.magnitude.assign(header.vertex_count, 0);
   // The traversal's scratch at its final size (decoder_table_bytes counts it so), so that growing
   // layer by layer never over-allocates.
   const uint32_t largest = largest_layer(header);
@@ -316,17 +345,17 @@ bool SequenceDecoder::next(float* positions, uint32_t* frame_index) {
 }
 
 uint64_t decoder_table_bytes(const StreamHeader& h) {
-  // order, last_use, slot_of, emitted per frame; magnitude per vertex; the layer decoders; the
+  // order, last_use, slot_of, emitted per frame; the layer decoders and the two table sets; the
   // traversal's scratch (three predictions and a context per vertex of the largest layer).
-  return uint64_t(h.frame_count) * (sizeof(CodedFrame) + 4 + 4 + 1) + uint64_t(h.vertex_count) * 4 +
-         uint64_t(h.layer_count) * (sizeof(LayerDecoder) + size_t(kContextsPerLayer) * ResidualCoder::kBytesPerSet) +
-         uint64_t(largest_layer(h)) * (3 * 3 * sizeof(int32_t) + 1);
+  return uint64_t(h.frame_count) * (sizeof(CodedFrame) + 4 + 4 + 1) + uint64_t(h.layer_count) * sizeof(LayerDecoder) +
+         2 * uint64_t(kTablesPerSet) * sizeof(StaticTable) + uint64_t(largest_layer(h)) * (3 * 3 * sizeof(int32_t) + 2);
 }
 
 uint64_t decoder_slot_bytes(const StreamHeader& h) {
-  // Per vertex: the grid position, the memo's ring sum, and (non-linear predictors) its local frame.
+  // Per vertex: the grid position, the memo's ring sum and residual magnitude, and (non-linear
+  // predictors) its local frame.
   const uint64_t memo = h.predictor == PredictorMode::linear ? 0 : 1 + sizeof(LocalFrame);
-  return uint64_t(h.vertex_count) * (3 * sizeof(int32_t) + 3 * sizeof(int64_t) + memo) + h.layer_count;
+  return uint64_t(h.vertex_count) * (3 * sizeof(int32_t) + 3 * sizeof(int64_t) + sizeof(uint32_t) + memo) + h.layer_count;
 }
 
 void refuse_memory(uint64_t needed, uint64_t cap, const char* what) {

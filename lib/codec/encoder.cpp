@@ -14,6 +14,7 @@
 #include "common/error.h"
 #include "entropy/rans_coder.h"
 #include "entropy/residual_coder.h"
+#include "entropy/static_rans.h"
 
 namespace strata {
 
@@ -22,10 +23,13 @@ namespace {
 // RDO: how much more a residual bit is worth in frames that no other frame references.
 constexpr double kLeafLambdaFactor = 2.0;
 
+// One layer's stream of a segment: the symbols logged for the static tables built at the end of
+// the segment, and adaptive models that only estimate costs for RDO and the predictor choice
+// while the segment is coded (the tables do not exist yet; the models are never in the stream).
 struct LayerEncoder {
-  RansEncoder rc;
-  ResidualCoder residuals{kContextsPerLayer};
-  BitModel choice;
+  SymbolLog log;
+  ResidualCoder cost_model{kContextsPerLayer};
+  BitModel choice_model;
 };
 
 struct EncoderIo {
@@ -54,13 +58,14 @@ struct EncoderIo {
       if (io.lambda > 0 && r != 0) {
         const int32_t nearer = r > 0 ? r - 1 : r + 1;
         const double e0 = offset - double(r) * residual_step, e1 = offset - double(nearer) * residual_step;
-        const double r0 = e.residuals.cost_bits_q8(r, ctx), r1 = e.residuals.cost_bits_q8(nearer, ctx);
+        const double r0 = e.cost_model.cost_bits_q8(r, ctx), r1 = e.cost_model.cost_bits_q8(nearer, ctx);
         if (std::fabs(e1) <= io.bound && e1 * e1 + io.lambda * r1 * (1.0 / 256) < e0 * e0 + io.lambda * r0 * (1.0 / 256)) r = nearer;
       }
       const int64_t v = int64_t(prediction) + int64_t(residual_step) * r;
       require(v >= -int64_t(kGridLimit) && v <= int64_t(kGridLimit), "quantization step too small for the extent of the mesh (grid limit 2^30)");
       value = int32_t(v);
-      e.residuals.encode(e.rc, r, ctx);
+      e.cost_model.adapt(r, ctx);
+      e.log.residual(r, uint32_t(ctx), kEscapeTable);
       return r;
     }
   };
@@ -72,7 +77,7 @@ struct EncoderIo {
   // value - prediction in grid units; the predictor choice costs the residual it would code.
   uint32_t cost(uint32_t layer, int ctx, int32_t offset) {
     const int32_t r = offset >= 0 ? (offset + step / 2) / step : -((step / 2 - offset) / step);
-    return layers[layer].residuals.cost_bits_q8(r, ctx);
+    return layers[layer].cost_model.cost_bits_q8(r, ctx);
   }
   template <class Cost>
   int choose(uint32_t layer, Cost cost_of) {
@@ -80,8 +85,9 @@ struct EncoderIo {
     const uint64_t patch = cost_of(kPredictPatch);
     LayerEncoder& e = layers[layer];
     // Include the cost of signalling, so a tie goes to linear.
-    const bool use_patch = patch + bit_cost_q8(e.choice, 1) < linear + bit_cost_q8(e.choice, 0);
-    e.rc.put_bit(e.choice, use_patch ? 1 : 0);
+    const bool use_patch = patch + bit_cost_q8(e.choice_model, 1) < linear + bit_cost_q8(e.choice_model, 0);
+    e.choice_model.update(use_patch ? 1 : 0);
+    e.log.symbol(kChoiceTable, use_patch ? 1 : 0);
     return use_patch ? kPredictPatch : kPredictLinear;
   }
 };
@@ -131,6 +137,38 @@ std::vector<VertexCopy> coincident_vertices(const MeshSequence& s, const Layers&
   return copies;
 }
 
+// The chunk segments of the layers from their logs: per table set, the symbol counts of its
+// layers give the tables; the set's first layer carries them (the table block); each segment
+// starts with the CRC-32 of the rest.
+std::vector<std::vector<uint8_t>> finish_segment(std::vector<LayerEncoder>& enc) {
+  const uint32_t layer_count = uint32_t(enc.size());
+  std::vector<std::vector<uint8_t>> out(layer_count);
+  for (uint32_t set = 0; set < layer_count; ++set) {
+    if (table_set_layer(set) != set) continue;
+    std::vector<uint32_t> counts(size_t(kTablesPerSet) * kTableSymbols, 0);
+    for (uint32_t l = set; l < layer_count && table_set_layer(l) == set; ++l) enc[l].log.count(counts);
+    BitWriter block;
+    std::vector<StaticTable> tables(kTablesPerSet);
+    for (int t = 0; t < kTablesPerSet; ++t) {
+      uint32_t weight[kTableSymbols];
+      choose_weights(&counts[size_t(t) * kTableSymbols], weight);
+      write_table(block, weight);
+      tables[size_t(t)] = normalize_weights(weight);
+    }
+    const std::vector<uint8_t> table_bytes = block.finish();
+    for (uint32_t l = set; l < layer_count && table_set_layer(l) == set; ++l) {
+      std::vector<uint8_t> body = l == set ? table_bytes : std::vector<uint8_t>();
+      const std::vector<uint8_t> symbols = enc[l].log.code(tables);
+      body.insert(body.end(), symbols.begin(), symbols.end());
+      const uint32_t crc = crc32(body.data(), body.size());
+      std::vector<uint8_t>& seg = out[l];
+      for (int b = 0; b < 4; ++b) seg.push_back(uint8_t(crc >> (8 * b)));
+      seg.insert(seg.end(), body.begin(), body.end());
+    }
+  }
+  return out;
+}
+
 // Encodes one segment; returns its stream per layer. grid holds the rounded originals on entry
 // and the reconstruction of the segment's frames on return (they differ only with RDO).
 std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& order, size_t begin, size_t end,
@@ -139,7 +177,6 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
   const size_t frame_size = size_t(h.vertex_count) * 3;
   std::vector<LayerEncoder> enc(h.layer_count);
   EncoderIo io{enc};
-  std::vector<uint32_t> magnitude(h.vertex_count, 0);
   // Memos (ring sums, local frames) of the frames still referenced, freed after their last use.
   std::map<uint32_t, FrameMemo> memo;
   std::vector<FrameMemo> spare;  // memos of released frames, reused (their buffers keep their size)
@@ -172,7 +209,7 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
     // Frames no other frame predicts from (the finest B level) can afford coarser
     // decisions: their errors do not propagate.
     io.lambda = (last_use[cf.frame] == i ? lambda * kLeafLambdaFactor : lambda) * (kGridPerBound * kGridPerBound);
-    code_frame(layers, h.predictor, cf, f, h.layer_count, magnitude.data(), scratch, io);
+    code_frame(layers, h.predictor, cf, f, h.layer_count, scratch, io);
     for (int32_t used : {int32_t(cf.frame), cf.past, cf.future})
       if (used >= 0 && last_use[uint32_t(used)] == i) {
         auto it = memo.find(uint32_t(used));
@@ -181,9 +218,7 @@ std::vector<std::vector<uint8_t>> encode_segment(const std::vector<CodedFrame>& 
         memo.erase(it);
       }
   }
-  std::vector<std::vector<uint8_t>> out;
-  for (auto& e : enc) out.push_back(e.rc.finish());
-  return out;
+  return finish_segment(enc);
 }
 
 }  // namespace

@@ -31,12 +31,19 @@ class FrameMemo {
   void reset(uint32_t vertex_count, uint32_t layer_count) {
     vertex_count_ = vertex_count;
     sums_.resize(size_t(vertex_count) * 3);
+    magnitude_.resize(vertex_count);
     has_local_.assign(layer_count, 0);
   }
 
   // S(N)[axis] of the vertex at coding position k: 3 consecutive values per vertex.
   int64_t* ring_sum(size_t k) { return sums_.data() + 3 * k; }
   const int64_t* ring_sum(size_t k) const { return sums_.data() + 3 * k; }
+
+  // |r_x| + |r_y| + |r_z| of each vertex's coded residuals in this frame (by vertex index,
+  // saturating): the entropy contexts of later vertices of the frame and of the frames that
+  // reference it.
+  uint32_t* magnitude() { return magnitude_.data(); }
+  const uint32_t* magnitude() const { return magnitude_.data(); }
 
   // Local frames: that of the vertex at coding position k is local()[k]; valid()[k] is 0 where the
   // ring is degenerate (or has fewer than 3 vertices). Defined only for the layers marked by
@@ -55,12 +62,13 @@ class FrameMemo {
   const uint8_t* valid() const { return valid_.data(); }
 
   size_t bytes() const {
-    return sums_.capacity() * sizeof(int64_t) + local_.capacity() * sizeof(LocalFrame) + valid_.capacity() + has_local_.capacity();
+    return sums_.capacity() * sizeof(int64_t) + magnitude_.capacity() * sizeof(uint32_t) + local_.capacity() * sizeof(LocalFrame) + valid_.capacity() + has_local_.capacity();
   }
 
  private:
   uint32_t vertex_count_ = 0;
   std::vector<int64_t> sums_;
+  std::vector<uint32_t> magnitude_;
   std::vector<LocalFrame> local_;
   std::vector<uint8_t> valid_;
   std::vector<uint8_t> has_local_;

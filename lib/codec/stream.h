@@ -18,7 +18,7 @@ enum class PredictorMode : uint8_t {
   adaptive = 2,  // encoder chooses per layer and frame, one coded bit per (layer > 1, frame)
 };
 
-constexpr uint8_t kStreamVersion = 3;
+constexpr uint8_t kStreamVersion = 4;
 constexpr int kMaxLayers = 32;
 // Temporal levels with their own residual step (level 0: intra and P frames, level k: B frames
 // at bisection depth k; frames deeper than the table use its last entry).
@@ -61,6 +61,11 @@ struct StreamHeader {
 // within d/2 (the header's error_bound) of the original. The header's `step` is the finer grid
 // unit that predictions keep (d / 8 from strata's encoder).
 inline double quantization_step(const StreamHeader& header) { return 2 * header.error_bound; }
+
+// The layer whose chunk segments carry the static tables that layer `layer` codes with: the base
+// layer has its own table set, the finer layers share the one in layer 2's chunk (their residual
+// statistics are alike; one set halves what the tables cost).
+constexpr uint32_t table_set_layer(uint32_t layer) { return layer == 0 ? 0 : 1; }
 
 // A layer chunk split into its segments (views into the chunk bytes).
 struct SegmentView {

@@ -44,7 +44,31 @@ constexpr int kMagnitudeClasses = 8;
 // The y and z residuals also see how large the vertex's earlier axes were (kAxisClasses classes).
 constexpr int kAxisClasses = 4;
 constexpr int kContextsPerAxisSet = 1 + 2 * kAxisClasses;
-constexpr int kContextsPerLayer = (kMagnitudeClasses + 1) * kContextsPerAxisSet;
+// And how large the vertex's own residuals were in its reference frame(s): 0, 1..2, more, or no
+// reference (an intra frame).
+constexpr int kTemporalClasses = 4;
+constexpr int kContextsPerLayer = (kMagnitudeClasses + 1) * kTemporalClasses * kContextsPerAxisSet;
+
+// The static tables of a table set (spec/bitstream-entropy.md): the main table of each context set,
+// then one escape table and the predictor choice's table.
+constexpr int kEscapeTable = kContextsPerLayer;
+constexpr int kChoiceTable = kContextsPerLayer + 1;
+constexpr int kTablesPerSet = kContextsPerLayer + 2;
+
+// Temporal class of vertex v: t = its magnitude in the past reference (P frames) or the rounded
+// mean of its magnitudes in both (B frames); 0 for t = 0, 1 for t <= 2, 2 above, 3 in an intra
+// frame.
+inline int temporal_class(const FrameRefs& f, uint32_t v) {
+  if (!f.past.memo) return kTemporalClasses - 1;
+  uint64_t t = f.past.memo->magnitude()[v];
+  if (f.future.memo) t = (t + f.future.memo->magnitude()[v] + 1) / 2;
+  return t == 0 ? 0 : t <= 2 ? 1 : 2;
+}
+
+// The base context set of vertex v: spatial class and temporal class.
+inline int context_base(int spatial, const FrameRefs& f, uint32_t v) {
+  return (spatial * kTemporalClasses + temporal_class(f, v)) * kContextsPerAxisSet;
+}
 
 // Activity class of a vertex: from the mean residual magnitude (|rx|+|ry|+|rz|) of its
 // neighbourhood in this frame, all of which is already coded. Returns kMagnitudeClasses for an
@@ -85,7 +109,7 @@ STRATA_ALWAYS_INLINE void code_vertex(Coder& coder, int ctx, uint32_t v, const i
 
 // The residual loop of a layer > 1: predictions (3 per vertex) and context sets known.
 template <class Coder>
-void code_residuals(LayerSpan span, const int32_t* prediction, const uint8_t* ctx, int32_t* cur, uint32_t* magnitude,
+void code_residuals(LayerSpan span, const int32_t* prediction, const uint16_t* ctx, int32_t* cur, uint32_t* magnitude,
                     Coder& coder) {
   for (uint32_t i = 0; i < span.count; ++i) code_vertex(coder, ctx[i], span.vertices[i], prediction + 3 * i, cur, magnitude);
 }
@@ -109,7 +133,7 @@ struct CostCoder {
 // Buffers of the layer-at-once phase, reused across layers and frames.
 struct TraversalScratch {
   std::vector<int32_t> prediction[3];  // per mode (kPredictIntra, kPredictLinear, kPredictPatch)
-  std::vector<uint8_t> context;        // base context set of each vertex of the layer
+  std::vector<uint16_t> context;       // base context set of each vertex of the layer
 };
 
 // The base layer: vertex by vertex, mode intra or linear.
@@ -122,7 +146,7 @@ void code_base_layer(const Layers& layers, int mode, const FrameRefs& f, uint32_
       const Neighbourhood n = neighbourhood(layers, v);
       int32_t prediction[3];
       predict_base_vertex(mode, f, v, k, n, prediction);
-      code_vertex(coder, magnitude_class(magnitude, n) * kContextsPerAxisSet, v, prediction, f.cur, magnitude);
+      code_vertex(coder, context_base(magnitude_class(magnitude, n), f, v), v, prediction, f.cur, magnitude);
     }
   });
 }
@@ -134,7 +158,8 @@ void code_ring_layer(const Layers& layers, uint32_t l, PredictorMode predictor, 
   compute_ring_sums(layers, span, f);
   scratch.context.resize(span.count);
   for (uint32_t i = 0; i < span.count; ++i)
-    scratch.context[i] = uint8_t(magnitude_class(magnitude, neighbourhood(layers, span.vertices[i])) * kContextsPerAxisSet);
+    scratch.context[i] =
+        uint16_t(context_base(magnitude_class(magnitude, neighbourhood(layers, span.vertices[i])), f, span.vertices[i]));
   bool predicted[3] = {false, false, false};
   auto predictions = [&](int mode) -> const int32_t* {
     std::vector<int32_t>& p = scratch.prediction[mode];
@@ -163,7 +188,8 @@ void code_ring_layer(const Layers& layers, uint32_t l, PredictorMode predictor, 
 // Codes layers 0..max_layer-1 of one frame.
 template <class Io>
 void code_frame(const Layers& layers, PredictorMode predictor, const CodedFrame& cf, const FrameRefs& f,
-                uint32_t max_layer, uint32_t* magnitude, TraversalScratch& scratch, Io& io) {
+                uint32_t max_layer, TraversalScratch& scratch, Io& io) {
+  uint32_t* magnitude = f.cur_memo->magnitude();
   const bool intra = cf.past < 0;
   // The base layer's neighbourhoods are not rings, so it is always linear (or intra).
   code_base_layer(layers, intra ? kPredictIntra : kPredictLinear, f, magnitude, io);

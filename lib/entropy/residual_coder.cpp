@@ -77,6 +77,17 @@ void ResidualCoder::encode_escape(RansEncoder& e, int32_t value, int ctx) {
   e.put_bits(value < 0 ? 1 : 0, 1);
 }
 
+void ResidualCoder::adapt(int32_t value, int ctx) {
+  const uint32_t magnitude = magnitude_of(value);
+  if (magnitude < uint32_t(kEscapeMagnitude)) {
+    main_[size_t(ctx)].update(symbol_of(value));
+    return;
+  }
+  main_[size_t(ctx)].update(kEscapeSymbol);
+  const int n = golomb_length(magnitude - uint32_t(kEscapeMagnitude) + 1);
+  escape_[size_t(ctx)].update(n < 15 ? n : 15);
+}
+
 int32_t ResidualCoder::decode_escape(RansDecoder& d, int ctx) {
   int n = decode_symbol(d, escape_[size_t(ctx)]);
   if (n == 15) n += int(d.decode_bits(4));  // n <= 30 = kMaxGolombLength

@@ -72,6 +72,9 @@ class ResidualCoder {
     return escape_cost(value, ctx);
   }
 
+  // Adapts the models as encode() would, without coding (the static-table encoder's cost model).
+  void adapt(int32_t value, int ctx);
+
   // Returns every context set to its initial state.
   void reset();
 
