@@ -7,7 +7,6 @@
 #include "codec/quantizer.h"
 #include "codec/traversal.h"
 #include "common/error.h"
-#include "entropy/residual_coder.h"
 #include "entropy/static_rans.h"
 
 namespace strata {

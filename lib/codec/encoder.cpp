@@ -12,8 +12,7 @@
 #include "codec/quantizer.h"
 #include "codec/traversal.h"
 #include "common/error.h"
-#include "entropy/rans_coder.h"
-#include "entropy/residual_coder.h"
+#include "entropy/cost_model.h"
 #include "entropy/static_rans.h"
 
 namespace strata {
@@ -28,7 +27,7 @@ constexpr double kLeafLambdaFactor = 2.0;
 // while the segment is coded (the tables do not exist yet; the models are never in the stream).
 struct LayerEncoder {
   SymbolLog log;
-  ResidualCoder cost_model{kContextsPerLayer};
+  ResidualCostModel cost_model{kContextsPerLayer};
   BitModel choice_model;
 };
 

@@ -4,7 +4,7 @@
 #include <array>
 
 #include "common/error.h"
-#include "entropy/residual_coder.h"
+#include "entropy/cost_model.h"
 
 namespace strata {
 
@@ -26,7 +26,7 @@ StaticTable normalize_weights(const uint32_t weight[kTableSymbols]) {
     if (f[s] > f[largest]) largest = s;
   }
   StaticTable t;
-  if (sum == 0) return t;  // unused: every interval empty
+  if (sum == 0) return t;  // unused: symbol 0 takes everything
   // At most 16 symbols are raised to 1, so the largest keeps more than 4096 / 16 - 16 > 0.
   f[largest] = uint32_t(int64_t(f[largest]) + int64_t(kTableTotal) - int64_t(sum));
   uint32_t c = 0;
@@ -233,21 +233,6 @@ std::vector<uint8_t> SymbolLog::code(const std::vector<StaticTable>& tables) con
     e.put_symbol(tables[ev >> 4], int(ev & 15));
   }
   return e.finish();
-}
-
-int32_t decode_residual(StaticRansDecoder& d, const StaticTable& main, const StaticTable& escape) {
-  const int s = d.decode(main);
-  if (s != kEscapeSymbol) return kSymbolResidual[s];
-  int n = d.decode(escape);
-  if (n == 15) n += int(d.decode_bits(4));
-  const uint64_t m1 = (uint64_t(1) << n) | d.decode_bits(n);
-  const uint64_t magnitude = m1 - 1 + uint64_t(kEscapeMagnitude);
-  const bool negative = d.decode_bits(1) != 0;
-  if (magnitude > uint64_t(kMaxResidual)) {
-    d.mark_corrupt();
-    return 0;
-  }
-  return negative ? -int32_t(magnitude) : int32_t(magnitude);
 }
 
 namespace {

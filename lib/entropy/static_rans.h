@@ -25,6 +25,14 @@
 
 namespace strata {
 
+constexpr int kEscapeSymbol = 15;
+constexpr int32_t kEscapeMagnitude = 8;  // smallest |r| that needs the escape
+// Exp-Golomb length n never exceeds this for |r| <= 2^31 - 1; a decoder seeing more is corrupt.
+constexpr int kMaxGolombLength = 30;
+constexpr int32_t kMaxResidual = 2147483647;  // |r| <= 2^31 - 1; INT32_MIN is not codable
+// The residual of each symbol below the escape.
+constexpr int32_t kSymbolResidual[kEscapeSymbol] = {0, 1, -1, 2, -2, 3, -3, 4, -4, 5, -5, 6, -6, 7, -7};
+
 constexpr int kTableBits = 12;
 constexpr uint32_t kTableTotal = 1u << kTableBits;  // 4096
 constexpr int kTableSymbols = 16;
@@ -33,9 +41,12 @@ constexpr uint32_t kStaticRansLow = 1u << 16;
 // Largest weight a table may send (a corrupt table block is refused above it).
 constexpr uint32_t kMaxTableWeight = 1u << 13;
 
-// A static table: cdf[0] = 0, cdf[16] = 4096, symbol s is [cdf[s], cdf[s+1]).
+// A static table: cdf[0] = 0, cdf[16] = 4096, symbol s is [cdf[s], cdf[s+1]). A table the
+// segment does not use is symbol 0 with frequency 4096 (a conforming stream never decodes with
+// it; a corrupt one gets bounded values and fails its checksum anyway).
 struct StaticTable {
-  alignas(16) uint16_t cdf[kTableSymbols + 1] = {0};
+  alignas(16) uint16_t cdf[kTableSymbols + 1] = {0, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096,
+                                                 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096};
 
   uint32_t start(int s) const { return cdf[s]; }
   uint32_t freq(int s) const { return uint32_t(cdf[s + 1]) - cdf[s]; }
@@ -60,7 +71,7 @@ struct StaticTable {
 
 // Frequencies from weights (spec/bitstream-entropy.md): f[s] = 0 where w[s] = 0, else
 // max(1, floor(w[s] * 4096 / W)) with W the sum of the weights; then the symbol with the largest f
-// (the lowest such s) takes 4096 - sum(f). Requires W >= 1 and W <= 16 * kMaxTableWeight.
+// (the lowest such s) takes 4096 - sum(f). W = 0 (an unused table) gives f[0] = 4096.
 StaticTable normalize_weights(const uint32_t weight[kTableSymbols]);
 
 // Bit-level writer and reader of the table block (least significant bit first in each byte).
@@ -152,18 +163,18 @@ class StaticRansDecoder {
     corrupt_ |= refill & !available;
     x = refill ? (x << 16) | word : x;
     ptr_ += (refill & available) ? 2 : 0;
-    corrupt_ |= x < kStaticRansLow;
+    // (x >= L now: the states start >= L, so freq * (x_[0] >> 12) >= 16 before the refill.)
     x_[0] = x_[1];
     x_[1] = x_[2];
     x_[2] = x_[3];
     x_[3] = x;
   }
 
+  // (Every table has an interval for every slot: normalize_weights gives an unused table all of
+  // it in symbol 0.)
   int decode(const StaticTable& t) {
     const int s = t.find(slot());
-    const uint32_t f = t.freq(s);
-    corrupt_ |= f == 0;  // only a table with no symbol at all (unused) has no interval
-    advance(t.start(s), f | (f == 0));
+    advance(t.start(s), t.freq(s));
     return s;
   }
 
@@ -224,8 +235,27 @@ class SymbolLog {
   std::vector<uint32_t> events_;
 };
 
-// Decodes a residual; on a value that cannot be one, marks d corrupt and returns 0.
-int32_t decode_residual(StaticRansDecoder& d, const StaticTable& main, const StaticTable& escape);
+// The rest of a residual after its main symbol was the escape. Inline too: a call that takes
+// the decoder's address would keep its states in memory over the whole layer.
+inline int32_t decode_escape(StaticRansDecoder& d, const StaticTable& escape) {
+  int n = d.decode(escape);
+  if (n == 15) n += int(d.decode_bits(4));  // n <= 30
+  const uint64_t m1 = (uint64_t(1) << n) | d.decode_bits(n);
+  const uint64_t magnitude = m1 - 1 + uint64_t(kEscapeMagnitude);
+  const bool negative = d.decode_bits(1) != 0;
+  if (magnitude > uint64_t(kMaxResidual)) {
+    d.mark_corrupt();
+    return 0;
+  }
+  return negative ? -int32_t(magnitude) : int32_t(magnitude);
+}
+
+// Decodes a residual; on a value that cannot be one, marks d corrupt and returns 0. Inline: the
+// decoder's hot path, so that the states stay in registers over a layer.
+inline int32_t decode_residual(StaticRansDecoder& d, const StaticTable& main, const StaticTable& escape) {
+  const int s = d.decode(main);
+  return s != kEscapeSymbol ? kSymbolResidual[s] : decode_escape(d, escape);
+}
 
 // CRC-32 (ISO-HDLC / zlib: reflected polynomial 0xEDB88320, initial value and final xor
 // 0xFFFFFFFF) of a byte range.

@@ -243,6 +243,36 @@ TEST(Codec, TruncatedAndCorruptStreamsFailCleanly) {
   EXPECT_GT(errors, 30);
 }
 
+// A flipped byte anywhere in a layer's chunk segment is reported in that layer and segment (its
+// checksum fails before anything is decoded): version 3 reported a flip in layer 1 as a later
+// layer's chunk ending early.
+TEST(Codec, CorruptByteIsAttributedToItsLayerAndSegment) {
+  MeshSequence s = synth::closed_surface(2, 12);
+  Layers layers = layers_of(s, 4);
+  EncodeOptions o;
+  o.group_size = 4;
+  o.keyframe_interval = 6;  // two segments
+  const Stream stream = encode_sequence(s, layers, o);
+  for (uint32_t l = 0; l < stream.header.layer_count; ++l) {
+    const std::vector<uint8_t>& chunk = stream.layer_chunks[l];
+    const std::vector<SegmentView> segments = split_chunk(chunk.data(), chunk.size(), 2);
+    for (uint32_t seg = 0; seg < 2; ++seg) {
+      const size_t begin = size_t(segments[seg].data - chunk.data());
+      for (size_t at = begin; at < begin + segments[seg].size; at += 1 + segments[seg].size / 5) {
+        Stream bad = stream;
+        bad.layer_chunks[l][at] ^= 0x10;
+        try {
+          decode_sequence(bad, layers, bad.header.layer_count);
+          ADD_FAILURE() << "flip in layer " << l + 1 << " at " << at << " decoded";
+        } catch (const Error& e) {
+          const std::string expected = "layer " + std::to_string(l + 1) + " chunk, segment " + std::to_string(seg) + " fails its checksum";
+          EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+        }
+      }
+    }
+  }
+}
+
 TEST(Quantizer, StepForBitsIsDiagonalOverPowerOfTwo) {
   MeshSequence s;
   s.vertex_count = 2;

@@ -1,5 +1,5 @@
-// ResidualCoder: encoder side, the escape, the cost estimate and its table.
-#include "entropy/residual_coder.h"
+// The encoder's cost model: the cost table and the escape's cost.
+#include "entropy/cost_model.h"
 
 #include <array>
 
@@ -55,29 +55,13 @@ int golomb_length(uint32_t m_plus_one) {  // floor(log2(m_plus_one)), m_plus_one
 
 uint32_t freq_cost_q8(uint32_t freq) { return cost_table()[freq]; }
 
-ResidualCoder::ResidualCoder(int contexts) : cost_(cost_table().data()) {
-  require(contexts >= 1, "residual coder: need at least one context set");
+ResidualCostModel::ResidualCostModel(int contexts) : cost_(cost_table().data()) {
+  require(contexts >= 1, "residual cost model: need at least one context set");
   main_.resize(size_t(contexts));
   escape_.resize(size_t(contexts));
 }
 
-void ResidualCoder::reset() {
-  for (SymbolModel& m : main_) m = SymbolModel();
-  for (SymbolModel& m : escape_) m = SymbolModel();
-}
-
-void ResidualCoder::encode_escape(RansEncoder& e, int32_t value, int ctx) {
-  const uint32_t magnitude = magnitude_of(value);
-  encode_symbol(e, main_[size_t(ctx)], kEscapeSymbol);
-  const uint32_t m1 = magnitude - uint32_t(kEscapeMagnitude) + 1;  // <= 2^31 - 8, so n <= 30
-  const int n = golomb_length(m1);
-  encode_symbol(e, escape_[size_t(ctx)], n < 15 ? n : 15);
-  if (n >= 15) e.put_bits(uint32_t(n - 15), 4);
-  e.put_bits(m1 - (uint32_t(1) << n), n);
-  e.put_bits(value < 0 ? 1 : 0, 1);
-}
-
-void ResidualCoder::adapt(int32_t value, int ctx) {
+void ResidualCostModel::adapt(int32_t value, int ctx) {
   const uint32_t magnitude = magnitude_of(value);
   if (magnitude < uint32_t(kEscapeMagnitude)) {
     main_[size_t(ctx)].update(symbol_of(value));
@@ -88,20 +72,7 @@ void ResidualCoder::adapt(int32_t value, int ctx) {
   escape_[size_t(ctx)].update(n < 15 ? n : 15);
 }
 
-int32_t ResidualCoder::decode_escape(RansDecoder& d, int ctx) {
-  int n = decode_symbol(d, escape_[size_t(ctx)]);
-  if (n == 15) n += int(d.decode_bits(4));  // n <= 30 = kMaxGolombLength
-  const uint64_t m1 = (uint64_t(1) << n) | d.decode_bits(n);
-  const uint64_t magnitude = m1 - 1 + uint64_t(kEscapeMagnitude);
-  const bool negative = d.decode_bits(1) != 0;
-  if (magnitude > uint64_t(kMaxResidual)) {
-    d.mark_corrupt();
-    return 0;
-  }
-  return negative ? -int32_t(magnitude) : int32_t(magnitude);
-}
-
-uint32_t ResidualCoder::escape_cost(int32_t value, int ctx) const {
+uint32_t ResidualCostModel::escape_cost(int32_t value, int ctx) const {
   const uint32_t m1 = magnitude_of(value) - uint32_t(kEscapeMagnitude) + 1;
   const int n = golomb_length(m1);
   const int s = n < 15 ? n : 15;
