@@ -373,8 +373,8 @@ std::vector<float> decode_sequence(const Stream& stream, const Layers& layers, u
   if (output > max_memory) refuse_memory(output, max_memory, "all decoded frames");
   SequenceDecoder decoder(stream.header, chunks, layers, max_layer, max_memory - output);
   // The output grows with the frames actually decoded. The header's frame count is bounded only
-  // by 4096 vertex-frames per stream byte, so sizing the output from it up front would let a
-  // corrupt header ask for 49152 bytes per stream byte before the decoder finds the data short.
+  // by 8192 vertex-frames per stream byte, so sizing the output from it up front would let a
+  // corrupt header ask for 98304 bytes per stream byte before the decoder finds the data short.
   std::vector<float> out;
   out.reserve(std::min(frame_size * stream.header.frame_count, size_t(1) << 24));
   std::vector<float> frame(frame_size);

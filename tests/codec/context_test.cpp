@@ -62,3 +62,28 @@ TEST(Context, MagnitudeClassMatchesTheSpecDefinition) {
   EXPECT_EQ(class_of({0, 1}), 1);     // t = 1
   EXPECT_EQ(class_of({1, 1, 1}), 2);  // t = 2
 }
+
+// The temporal class of spec/bitstream.md section 9: 3 without references, else from the vertex's
+// magnitude in its reference (P) or the rounded mean of both (B): 0 for 0, 1 up to 2, 2 above.
+TEST(Context, TemporalClassMatchesTheSpecDefinition) {
+  auto by_definition = [](int refs, uint64_t p, uint64_t q) {
+    if (refs == 0) return 3;
+    const uint64_t t = refs == 1 ? p : (p + q + 1) / 2;
+    return t == 0 ? 0 : t <= 2 ? 1 : 2;
+  };
+  FrameMemo past, future;
+  past.reset(1, 1);
+  future.reset(1, 1);
+  int32_t grid[3] = {0, 0, 0};
+  for (uint32_t p : {0u, 1u, 2u, 3u, 4u, 1000u, 0xFFFFFFFFu})
+    for (uint32_t q : {0u, 1u, 2u, 3u, 0xFFFFFFFFu}) {
+      past.magnitude()[0] = p;
+      future.magnitude()[0] = q;
+      const FrameRefs intra{grid, nullptr, FrameData{}, FrameData{}};
+      const FrameRefs forward{grid, nullptr, FrameData{grid, &past}, FrameData{}};
+      const FrameRefs both{grid, nullptr, FrameData{grid, &past}, FrameData{grid, &future}};
+      EXPECT_EQ(temporal_class(intra, 0), by_definition(0, p, q));
+      EXPECT_EQ(temporal_class(forward, 0), by_definition(1, p, q)) << p;
+      EXPECT_EQ(temporal_class(both, 0), by_definition(2, p, q)) << p << " " << q;
+    }
+}

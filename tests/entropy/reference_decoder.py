@@ -1,105 +1,152 @@
 # Independent decoder written from spec/bitstream-entropy.md alone (no code shared with lib/entropy).
-# Decodes the golden chunk of spec section 7 and checks every value; exit status 0 on success.
-# Run by test_entropy (ResidualCoder.ReferenceDecoderAgrees) when python3 is available.
-M = 32768
-L = 65536
-INITIAL = [0, 10946, 16420, 21894, 24632, 27369, 28738, 30108, 30793,
-           31478, 31821, 32164, 32336, 32508, 32594, 32681, 32768]
+# Decodes the golden segment body of spec section 8 and checks every value; exit status 0 on success.
+# Run by test_entropy (StaticRans.ReferenceDecoderAgrees) when python3 is available.
+import sys
+
+TABLE_BITS = 12
+M = 1 << TABLE_BITS
+L = 1 << 16
+STATES = 4
+MAX_WEIGHT = 1 << 13
+
+GOLDEN = bytes.fromhex(
+    "dfd2f5ef2fd7d7f75f5aeb07d96201003a028c024387c96cba461400695946a1bfd408bfffffc07fff2d00aff80f9422")
+VALUES = [0, 1, -1, 2, -3, 0, 0, 5, 14, 15, -16, 100, -1000, 70000,
+          2147483647, -2147483647, 0, 1, 1, 1]
 
 
-def away(d, shift):  # d / 2^shift rounded away from zero
-    q = abs(d) // (1 << shift) + (1 if abs(d) % (1 << shift) else 0)
-    return q if d > 0 else -q
-
-
-class Bit:
-    def __init__(s): s.p = 16384; s.n = 0
-    def find(s, slot): return 1 if slot >= s.p else 0
-    def interval(s, b): return (0, s.p) if b == 0 else (s.p, M - s.p)
-    def update(s, b):
-        shift = 2 + s.n // 8
-        if s.n < 32: s.n += 1
-        s.p = s.p + ((M - s.p) >> shift) if b == 0 else s.p - (s.p >> shift)
-
-
-class Sym:
-    def __init__(s): s.c = list(INITIAL); s.n = 0
-    def find(s, slot): return sum(1 for i in range(1, 16) if s.c[i] <= slot)
-    def interval(s, v): return (s.c[v], s.c[v + 1] - s.c[v])
-    def update(s, v):
-        shift = 3 + s.n // 8
-        if s.n < 32: s.n += 1
-        for i in range(1, 16):
-            t = i if i <= v else M - (16 - i)
-            s.c[i] += away(t - s.c[i], shift)
-        assert all(s.c[i + 1] > s.c[i] for i in range(16))
-
-
-class Dec:
-    def __init__(s, data):
-        assert len(data) >= 8 and len(data) % 2 == 0
-        s.d = data; s.pos = 8; s.bad = False
-        s.x0 = int.from_bytes(data[0:4], "little"); s.x1 = int.from_bytes(data[4:8], "little")
-        assert s.x0 >= L and s.x1 >= L
-
-    def word(s):
-        if s.pos + 2 > len(s.d):
-            s.bad = True; return 0
-        s.pos += 2
-        return int.from_bytes(s.d[s.pos - 2:s.pos], "little")
-
-    def symbol(s, model):  # a model with find/interval/update
-        slot = s.x0 & (M - 1)
-        v = model.find(slot)
-        start, freq = model.interval(v)
-        assert start <= slot < start + freq
-        x = freq * (s.x0 >> 15) + slot - start
-        if x < L: x = (x << 16) | s.word()
-        s.x0, s.x1 = s.x1, x
-        model.update(v)
+class Bits:  # section 3.2: least significant bit of each byte first
+    def __init__(s, data): s.d = data; s.pos = 0; s.bad = False
+    def get(s, n):
+        v = 0
+        for i in range(n):
+            if s.pos >= 8 * len(s.d):
+                s.bad = True
+            else:
+                v |= ((s.d[s.pos >> 3] >> (s.pos & 7)) & 1) << i
+            s.pos += 1
         return v
+    def gamma(s):
+        n = 0
+        while s.get(1) == 0:
+            n += 1
+            if n > 31 or s.bad:
+                s.bad = True
+                return 0
+        return (1 << n) | s.get(n)
 
-    def raw(s, count):
-        first = count % 15
-        if first == 0: first = min(count, 15)
-        value, left, n = 0, count, first
+
+def frequencies(w):  # section 3.1
+    total = sum(w)
+    if total == 0:
+        return [M] + [0] * 15
+    f = [0 if x == 0 else max(1, x * M // total) for x in w]
+    largest = 0
+    for i in range(16):
+        if f[i] > f[largest]:
+            largest = i
+    f[largest] += M - sum(f)
+    return f
+
+
+def read_table(b):  # section 3.2
+    w = [0] * 16
+    if b.get(1) == 0:
+        return frequencies(w)
+    last = b.get(4)
+    for i in range(last):
+        w[i] = b.gamma() - 1
+    w[last] = b.gamma()
+    if w[last] == 0 or max(w) > MAX_WEIGHT:
+        b.bad = True
+    return frequencies(w)
+
+
+class Rans:  # section 4
+    def __init__(s, data):
+        assert len(data) >= 4 * STATES and len(data) % 2 == 0
+        s.d = data; s.pos = 4 * STATES; s.bad = False
+        s.x = [int.from_bytes(data[4 * i:4 * i + 4], "little") for i in range(STATES)]
+        assert all(x >= L for x in s.x)
+        s.i = 0  # symbol counter: symbol i uses state i mod 4
+
+    def step(s, start, freq):
+        k = s.i % STATES
+        x = s.x[k]
+        slot = x & (M - 1)
+        assert start <= slot < start + freq
+        x = freq * (x >> TABLE_BITS) + slot - start
+        if x < L:
+            if s.pos + 2 > len(s.d):
+                s.bad = True; w = 0
+            else:
+                w = int.from_bytes(s.d[s.pos:s.pos + 2], "little"); s.pos += 2
+            x = (x << 16) | w
+        s.x[k] = x
+        s.i += 1
+
+    def slot(s): return s.x[s.i % STATES] & (M - 1)
+
+    def symbol(s, f):
+        slot = s.slot()
+        c = 0
+        for v in range(16):
+            if c <= slot < c + f[v]:
+                s.step(c, f[v])
+                return v
+            c += f[v]
+        raise AssertionError("no interval")
+
+    def raw(s, count):  # section 4.3: first piece count mod 12 bits, then 12-bit pieces
+        value = 0
+        left = count
+        n = count % TABLE_BITS or min(count, TABLE_BITS)
         while left > 0:
-            slot = s.x0 & (M - 1)
-            v = slot >> (15 - n)
-            freq = 1 << (15 - n)
-            x = freq * (s.x0 >> 15) + slot - v * freq
-            if x < L: x = (x << 16) | s.word()
-            s.x0, s.x1 = s.x1, x
+            v = s.slot() >> (TABLE_BITS - n)
+            s.step(v << (TABLE_BITS - n), 1 << (TABLE_BITS - n))
             value = (value << n) | v
-            left -= n; n = 15
+            left -= n
+            n = TABLE_BITS
         return value
 
 
-class Ctx:
-    def __init__(s): s.main = Sym(); s.escape = Sym()
-
-
-def residual(d, c):
-    s = d.symbol(c.main)
-    if s == 0: return 0
+def residual(r, main, escape):  # section 5
+    s = r.symbol(main)
+    if s == 0:
+        return 0
     if s < 15:
         k = (s + 1) // 2
-        return k if s % 2 == 1 else -k
-    n = d.symbol(c.escape)
-    if n == 15: n = 15 + d.raw(4)
-    m = ((1 << n) + d.raw(n)) - 1
-    negative = d.raw(1)
+        return k if s % 2 else -k
+    n = r.symbol(escape)
+    if n == 15:
+        n += r.raw(4)
+    m = (1 << n) + r.raw(n) - 1
+    negative = r.raw(1)
     magnitude = m + 8
-    if magnitude > 2**31 - 1: raise ValueError("corrupt")
+    assert magnitude <= 2 ** 31 - 1
     return -magnitude if negative else magnitude
 
 
-data = bytes.fromhex("00a80600a92f2000f275cc0121991c0e9ef5d53bc9e6dfff5af9ffffdca24fb4ff7fb4055f20")
-values = [0, 1, -1, 2, -3, 0, 0, 5, 14, 15, -16, 100, -1000, 70000, 2**31 - 1, -(2**31 - 1), 0, 1, 1, 1]
-d = Dec(data); ctx = [Ctx(), Ctx()]; flag = Bit()
-for i, v in enumerate(values):
-    got = residual(d, ctx[i % 2]); assert got == v, (i, got, v)
-    if i % 5 == 4: assert d.symbol(flag) == (1 if i % 3 == 0 else 0)
-assert d.raw(10) == 0x2A5
-assert not d.bad and d.pos == len(data) and d.x0 == L and d.x1 == L, (d.bad, d.pos, d.x0, d.x1)
-print("reference decoder: golden chunk OK")
+def main():
+    b = Bits(GOLDEN)
+    tables = [read_table(b) for _ in range(3)]
+    assert not b.bad
+    block = (b.pos + 7) // 8
+    r = Rans(GOLDEN[block:])
+    for i, want in enumerate(VALUES):
+        got = residual(r, tables[i % 2], tables[2])
+        if got != want:
+            print("reference decoder: value %d is %d, expected %d" % (i, got, want))
+            return 1
+    if r.raw(10) != 0x2A5:
+        print("reference decoder: raw field wrong")
+        return 1
+    if r.bad or r.pos != len(r.d) or r.x != [L] * STATES:
+        print("reference decoder: chunk does not end as a valid one must")
+        return 1
+    print("reference decoder: golden segment OK")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -27,9 +27,9 @@ constexpr size_t kLargestAllocation = kAllocationLimit;
 
 using namespace strata;
 
-// The header's frame count is only bounded by the data (vertices * frames <= 4096 * (bytes + 16),
+// The header's frame count is only bounded by the data (vertices * frames <= 8192 * (bytes + 16),
 // spec/bitstream.md section 3), so decode_sequence() must not size its F*V*3 output from it
-// before the frames exist: that is 49152 bytes per stream byte, about 1 GB for this 20 KB stream.
+// before the frames exist: that is 98304 bytes per stream byte, about 2 GB for this 20 KB stream.
 // The stream holds 24 frames; the decoder must run out of data soon after and say so.
 TEST(DecodeBounds, FrameCountAtThePlausibilityBoundIsNotAllocatedUpFront) {
   const MeshSequence s = synth::closed_surface(3, 24);
@@ -39,7 +39,7 @@ TEST(DecodeBounds, FrameCountAtThePlausibilityBoundIsNotAllocatedUpFront) {
   Stream stream = encode_sequence(s, layers, o);
   uint64_t bytes = 0;
   for (const auto& c : stream.layer_chunks) bytes += c.size();
-  stream.header.frame_count = uint32_t(4096 * (bytes + 16) / s.vertex_count);
+  stream.header.frame_count = uint32_t(8192 * (bytes + 16) / s.vertex_count);
   ASSERT_GT(uint64_t(stream.header.frame_count) * s.vertex_count * 3 * sizeof(float), kLargestAllocation);
   EXPECT_THROW(decode_sequence(stream, layers, stream.header.layer_count), Error);
   // The streaming decoder's working memory does not depend on the frame count either.
@@ -74,7 +74,7 @@ TEST(DecodeBounds, HugeDeclaredOutputIsRefusedByTheMemoryCapWithoutAllocating) {
   Stream stream = small_stream(&s, &layers);
   uint64_t bytes = 0;
   for (const auto& c : stream.layer_chunks) bytes += c.size();
-  stream.header.frame_count = uint32_t(4096 * (bytes + 16) / s.vertex_count);
+  stream.header.frame_count = uint32_t(8192 * (bytes + 16) / s.vertex_count);
   const uint64_t output = uint64_t(stream.header.frame_count) * s.vertex_count * 12;
   const uint64_t cap = uint64_t(1) << 24;  // 16 MiB
   ASSERT_GT(output, 4 * cap);

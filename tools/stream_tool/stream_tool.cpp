@@ -461,7 +461,7 @@ Mutation mutate(const std::vector<uint8_t>& original, size_t header_size, uint32
           // ... up to the most the plausibility bound lets these bytes claim.
           uint64_t bytes = 0;
           for (uint64_t c : chunk_sizes) bytes += c;
-          const uint32_t at_bound = uint32_t(std::min<uint64_t>(0xFFFFFFFFu, 4096 * (bytes + 16) / get_u32(b, 8)));
+          const uint32_t at_bound = uint32_t(std::min<uint64_t>(0xFFFFFFFFu, 8192 * (bytes + 16) / get_u32(b, 8)));
           const uint32_t choices[] = {1, 2, frames - 1, frames + 1, frames + 7, frames * 2, frames * 16};
           const uint32_t f = std::max<uint32_t>(1, rng.below(2) ? at_bound : choices[rng.below(7)]);
           set_u32(b, 12, f);
