@@ -50,9 +50,11 @@ DISCUSSION = """## Where our numbers differ from the paper, and why
   deepest B levels, and adaptive context modelling bring the best mode far below FAMC's layered
   coder (the "best mode" lines above). These rates are the stream alone; the self-contained glTF
   (connectivity in Draco, JSON) is measured by scripts/compare-gltfpack.py.
-- **Entropy coder:** stream version 3 codes each residual as one symbol of an adaptive 16-symbol
-  model with rANS (spec/bitstream-entropy.md); it is about 1-2.5% larger than version 2's binary
-  range coder on these sequences and decodes about 1.4 times faster.
+- **Entropy coder:** stream version 4 codes each residual as one symbol of a static 16-symbol table
+  sent per chunk segment, with four interleaved rANS states (spec/bitstream-entropy.md), and a
+  temporal context (the vertex's residual magnitude in its reference frames); its files are 1.3%
+  (KG 0.02) and 2.8% (KG 0.15) smaller than version 3's adaptive models on these sequences
+  (results/speed-experiments.md section 5).
 """.splitlines()
 
 

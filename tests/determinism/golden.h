@@ -15,7 +15,7 @@
 
 namespace strata_test {
 
-constexpr uint64_t kGoldenStreamHash = 0x2be74ffc9713168eull;
+constexpr uint64_t kGoldenStreamHash = 0xa82ccb95380e98d5ull;
 
 inline uint64_t fnv1a64(const std::vector<uint8_t>& bytes) {
   uint64_t h = 0xcbf29ce484222325ull;
