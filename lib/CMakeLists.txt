@@ -59,7 +59,7 @@ strata_part(strata_mesh mesh DECODER)
 strata_part(strata_layers layers DECODER)
 strata_part(strata_entropy entropy DECODER)
 strata_part(strata_codec_decoder codec DECODER FILES decoder.cpp stream.cpp predictors.cpp quantizer.cpp frame_order.cpp)
-strata_part(strata_gltf_reader gltf DECODER FILES parse.cpp accessor.cpp base64.cpp draco.cpp meshopt.cpp sequence.cpp
+strata_part(strata_gltf_reader gltf DECODER FILES parse.cpp accessor.cpp base64.cpp draco.cpp meshopt_decode.cpp sequence.cpp
   LINK ${json} draco::draco meshoptimizer::meshoptimizer)
 strata_part(strata_container_reader container DECODER FILES extension.cpp normals.cpp util.cpp weld.cpp LINK ${json})
 strata_part(strata_loader loader DECODER LINK ${json})
@@ -69,9 +69,9 @@ strata_part(strata_metrics metrics REST)
 strata_part(strata_synth synth REST)
 strata_part(strata_codec_encoder codec REST FILES encoder.cpp)
 strata_part(strata_io io REST)
-strata_part(strata_gltf_writer gltf REST FILES compact.cpp make.cpp nodes.cpp prune.cpp replace.cpp stored.cpp write.cpp
+strata_part(strata_gltf_writer gltf REST FILES compact.cpp make.cpp meshopt_encode.cpp nodes.cpp prune.cpp replace.cpp stored.cpp write.cpp
   LINK ${json} draco::draco meshoptimizer::meshoptimizer)
-strata_part(strata_container_coder container REST FILES decode.cpp draco_mesh.cpp encode.cpp normal_targets.cpp
+strata_part(strata_container_coder container REST FILES decode.cpp draco_mesh.cpp encode.cpp normal_targets.cpp weld_build.cpp
   LINK ${json} draco::draco meshoptimizer::meshoptimizer)
 
 # Every .cpp of lib/ belongs to exactly one part: a new file must be placed (decoder or rest).

@@ -55,6 +55,12 @@ target_link_libraries(test_c99 PRIVATE strata::decoder)
 add_test(NAME c99.strata_c_h COMMAND test_c99)
 set_tests_properties(c99.strata_c_h PROPERTIES LABELS c99)
 
+# The decoder library holds no encoder symbol (nm over libstrata-decoder.a; skipped without nm).
+add_test(NAME install.decoder_has_no_encoder
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:strata_decoder>
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/decoder_symbols.cmake)
+set_tests_properties(install.decoder_has_no_encoder PROPERTIES LABELS install SKIP_REGULAR_EXPRESSION "SKIPPED:")
+
 # The fuzz entry points (tests/fuzz/harness), replayed by tests/fuzz.
 target_sources(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/entry_points.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/cli_path.cpp ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/glb.cpp)

@@ -120,17 +120,27 @@ struct Weld {
   bool identity() const { return point_count == vertex_count; }
 };
 
+// Building a weld (the encoder's, weld_build.cpp) and reading one (the decoder's, weld.cpp).
+
 // Every vertex its own point.
 Weld identity_weld(uint32_t vertex_count);
+
+// The weld in which vertex v belongs to the point of vertex representative[v] (the smallest
+// vertex of its point, so representative[v] <= v); points numbered in the order of their first vertex.
+Weld weld_from_representatives(const std::vector<uint32_t>& representative);
+
+// The weld map bufferView (spec: a bit per vertex marking copies, then for each copy how far back
+// its point is, LEB128): the size of its bit mask, and its parsing, which checks every value (a
+// decoder's input).
+size_t weld_mask_bytes(uint32_t vertex_count);
+Weld parse_weld_map(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t point_count,
+                    const std::string& where);
 
 // The encoder's weld: vertices with bit-equal positions in every frame of s merged.
 Weld weld_trajectories(const MeshSequence& s);
 
-// The weld map bufferView's bytes (spec: a bit per vertex marking copies, then for each copy how
-// far back its point is, LEB128), and its parsing, which checks every value (a decoder's input).
+// The weld map bufferView's bytes.
 std::vector<uint8_t> weld_map_bytes(const Weld& w);
-Weld parse_weld_map(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t point_count,
-                    const std::string& where);
 
 // The sequence of the points: their first vertex's positions, over the triangles
 // `vertex_indices` (glTF numbering) renumbered to points.
