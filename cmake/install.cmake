@@ -23,6 +23,20 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/strataConfig.cmake ${CMAKE_CURRENT_BIN
 
 # pkg-config: the prefix is found from the .pc file's own place (${pcfiledir}).
 file(RELATIVE_PATH STRATA_PC_TO_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+# The libraries are C++: a C program links the C++ runtime too, the libraries the C++ compiler
+# links implicitly and the C compiler does not (GCC: -lstdc++ -lm; clang with libc++: -lc++;
+# MSVC: none, its runtime comes with the objects).
+set(STRATA_PC_CXX_RUNTIME "")
+foreach(lib IN LISTS CMAKE_CXX_IMPLICIT_LINK_LIBRARIES)
+  if(NOT lib IN_LIST CMAKE_C_IMPLICIT_LINK_LIBRARIES AND NOT "${lib}" IN_LIST _strata_pc_seen)
+    list(APPEND _strata_pc_seen "${lib}")
+    if(lib MATCHES "^(-|/)")
+      string(APPEND STRATA_PC_CXX_RUNTIME " ${lib}")
+    else()
+      string(APPEND STRATA_PC_CXX_RUNTIME " -l${lib}")
+    endif()
+  endif()
+endforeach()
 foreach(pc strata-decoder strata)
   configure_file(${CMAKE_CURRENT_LIST_DIR}/${pc}.pc.in ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc @ONLY)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -1,29 +1,19 @@
-// Reading regular files, identity of files, and output written through temporaries.
+// Reading regular files, identity of files, and output written through temporaries, over the
+// operating system's calls in os.h (POSIX or Win32).
 #include "common/files.h"
 
-#include <fcntl.h>
-#include <pthread.h>
-#include <signal.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <atomic>
-#include <cerrno>
-#include <climits>
 #include <cstring>
 #include <filesystem>
 #include <random>
 
 #include "common/error.h"
+#include "common/os.h"
 
 namespace strata {
 namespace fs = std::filesystem;
 
 namespace {
-
-FileId id_of(const struct stat& st) { return FileId{uint64_t(st.st_dev), uint64_t(st.st_ino)}; }
-
-std::string errno_text() { return std::strerror(errno); }
 
 // The temporaries alive in this process, for the signal handler: fixed slots (no allocation, no
 // lock; the handler only reads a slot's state and unlinks its name). A slot is claimed (1) while
@@ -33,13 +23,13 @@ std::string errno_text() { return std::strerror(errno); }
 constexpr size_t kSlots = 64;
 struct Slot {
   std::atomic<int> state{0};
-  char path[PATH_MAX];
+  char path[os::kMaxPathBytes];
 };
 Slot g_slots[kSlots];
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free flag");
 
 int register_temporary(const std::string& path) {
-  if (path.size() >= PATH_MAX) return -1;
+  if (path.size() >= os::kMaxPathBytes) return -1;
   for (size_t i = 0; i < kSlots; ++i) {
     int expected = 0;
     if (!g_slots[i].state.compare_exchange_strong(expected, 1)) continue;
@@ -64,62 +54,49 @@ std::string random_suffix() {
   return suffix;
 }
 
-bool write_all(int fd, const void* data, size_t size) {
-  const char* p = static_cast<const char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::write(fd, p, size);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    size -= size_t(n);
-  }
-  return true;
-}
-
 }  // namespace
 
 std::optional<FileId> file_id(const std::string& path) {
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) return std::nullopt;
-  return id_of(st);
+  os::FileStatus status;
+  if (!os::file_status(path, &status)) return std::nullopt;
+  return status.id;
 }
 
 SourceFile source_file(const std::string& path) {
-  struct stat st;
-  require(::stat(path.c_str(), &st) == 0, path + ": cannot examine: " + errno_text());
-  return SourceFile{path, id_of(st), uint64_t(st.st_size)};
+  os::FileStatus status;
+  const bool examined = os::file_status(path, &status);  // before the message reads its error
+  require(examined, path + ": cannot examine: " + os::last_error_text());
+  return SourceFile{path, status.id, status.size};
 }
 
 std::vector<uint8_t> read_regular_file(const std::string& path, const std::string& what, SourceFile* source,
                                        bool no_follow, uint64_t max_bytes) {
   // "what: path: problem", or "path: problem" when what is the path itself.
   const std::string prefix = what == path ? path + ": " : what + ": " + path + ": ";
-  const int flags = O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY | (no_follow ? O_NOFOLLOW : 0);
-  const int fd = ::open(path.c_str(), flags);
-  require(fd >= 0, prefix + "cannot open: " + errno_text());
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
-  struct stat st;
-  require(::fstat(fd, &st) == 0, prefix + "cannot examine: " + errno_text());
-  require(!S_ISDIR(st.st_mode), prefix + "is a directory");
-  require(S_ISREG(st.st_mode), prefix + "is not a regular file (a FIFO, device or socket)");
-  require(uint64_t(st.st_size) <= max_bytes, prefix + std::to_string(st.st_size) +
-                                                 " bytes is more than the memory cap leaves (" + std::to_string(max_bytes) +
-                                                 " bytes; a larger cap: --max-memory / max_memory)");
+  os::InputFile file;
+  // Each call made before the message that reads its error (arguments are evaluated in any order).
+  const bool opened = file.open(path, no_follow);
+  require(opened, prefix + "cannot open: " + os::last_error_text());
+  os::FileStatus status;
+  const bool examined = file.status(&status);
+  require(examined, prefix + "cannot examine: " + os::last_error_text());
+  require(status.kind != os::FileKind::directory, prefix + "is a directory");
+  require(status.kind == os::FileKind::regular, prefix + "is not a regular file (a FIFO, device or socket)");
+  require(status.size <= max_bytes, prefix + std::to_string(status.size) +
+                                        " bytes is more than the memory cap leaves (" + std::to_string(max_bytes) +
+                                        " bytes; a larger cap: --max-memory / max_memory)");
+  require(status.size <= SIZE_MAX, prefix + std::to_string(status.size) + " bytes does not fit in memory");
   // The size is that of a regular file; a file that shrinks while read is cut where it ends.
-  std::vector<uint8_t> data(size_t(st.st_size));
+  std::vector<uint8_t> data(size_t(status.size));
   size_t done = 0;
   while (done < data.size()) {
-    const ssize_t n = ::read(fd, data.data() + done, data.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    require(n >= 0, prefix + "cannot read: " + errno_text());
+    const int64_t n = file.read(data.data() + done, data.size() - done);
+    require(n >= 0, prefix + "cannot read: " + os::last_error_text());
     if (n == 0) break;
     done += size_t(n);
   }
   data.resize(done);
-  if (source) *source = SourceFile{path, id_of(st), uint64_t(done)};
+  if (source) *source = SourceFile{path, status.id, uint64_t(done)};
   return data;
 }
 
@@ -139,7 +116,7 @@ OutputFiles::~OutputFiles() {
 
 void OutputFiles::discard(Pending& pending) {
   if (pending.temporary.empty()) return;
-  ::unlink(pending.temporary.c_str());
+  os::remove_file(pending.temporary.c_str());
   unregister_temporary(pending.registry_slot);
   pending.temporary.clear();
 }
@@ -147,53 +124,60 @@ void OutputFiles::discard(Pending& pending) {
 void OutputFiles::write(const std::string& target, std::initializer_list<ByteSpan> parts) {
   require_not_source(target, sources_);
   std::error_code ec;
-  require(!fs::is_directory(target, ec), target + ": is a directory");
-  const std::string canonical = fs::weakly_canonical(target, ec).string();
+  require(!fs::is_directory(fs::u8path(target), ec), target + ": is a directory");
+  const std::string canonical = fs::weakly_canonical(fs::u8path(target), ec).u8string();
   if (!ec) {
     for (const std::string& earlier : canonical_targets_)
       require(earlier != canonical, target + ": two files of this output have this name");
     canonical_targets_.push_back(canonical);
   }
 
-  const fs::path target_path(target);
+  // Paths are UTF-8 (u8path, u8string: on Windows the narrow forms would be the ANSI code page).
+  const fs::path target_path = fs::u8path(target);
   const fs::path folder = target_path.parent_path().empty() ? fs::path(".") : target_path.parent_path();
-  // The file is created and its name registered with every signal blocked on this thread, so a
-  // handler (the CLI writes on one thread) never runs between the two and misses a live file.
-  sigset_t all, previous;
-  sigfillset(&all);
-  pthread_sigmask(SIG_BLOCK, &all, &previous);
   std::string temporary;
-  int fd = -1;
-  for (int attempt = 0; fd < 0 && attempt < 100; ++attempt) {
-    temporary = (folder / ("." + target_path.filename().string() + ".strata-tmp-" + random_suffix())).string();
-    // O_EXCL: a new file of our own, never an existing one or a symlink's target.
-    fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) break;
+  os::OutputFile file;
+  os::OutputFile::Created created = os::OutputFile::Created::failed;
+  std::string create_error;
+  int slot = -1;
+  {
+    // The file is created and its name registered with every signal blocked on this thread, so a
+    // handler (the CLI writes on one thread) never runs between the two and misses a live file.
+    const os::SignalsBlocked blocked;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      const std::string name = "." + target_path.filename().u8string() + ".strata-tmp-" + random_suffix();
+      temporary = (folder / fs::u8path(name)).u8string();
+      created = file.create_new(temporary);
+      if (created != os::OutputFile::Created::name_exists) break;
+    }
+    if (created == os::OutputFile::Created::yes)
+      slot = register_temporary(temporary);
+    else
+      create_error = os::last_error_text();
   }
-  const int open_error = errno;
-  const int slot = fd >= 0 ? register_temporary(temporary) : -1;
-  pthread_sigmask(SIG_SETMASK, &previous, nullptr);
-  if (fd < 0) {
-    require(open_error != ENOENT, target + ": cannot create it: the folder " + folder.string() + " does not exist");
-    throw Error(target + ": cannot create a file in " + folder.string() + ": " + std::strerror(open_error));
+  if (created != os::OutputFile::Created::yes) {
+    require(created != os::OutputFile::Created::no_folder,
+            target + ": cannot create it: the folder " + folder.u8string() + " does not exist");
+    throw Error(target + ": cannot create a file in " + folder.u8string() + ": " + create_error);
   }
   pending_.push_back(Pending{target, temporary, slot, 0});
   std::string failure;
   for (const ByteSpan& part : parts) {
-    if (!write_all(fd, part.data, part.size)) {
-      failure = errno_text();
+    if (!file.write_all(part.data, part.size)) {
+      failure = os::last_error_text();
       break;
     }
     pending_.back().bytes += part.size;
   }
-  if (::close(fd) != 0 && failure.empty()) failure = errno_text();
+  if (!file.close() && failure.empty()) failure = os::last_error_text();
   require(failure.empty(), target + ": cannot write: " + failure);
 }
 
 std::vector<WrittenFile> OutputFiles::commit() {
   std::vector<WrittenFile> written;
   for (Pending& p : pending_) {
-    require(::rename(p.temporary.c_str(), p.target.c_str()) == 0, p.target + ": cannot replace: " + errno_text());
+    const bool replaced = os::replace_file(p.temporary, p.target);
+    require(replaced, p.target + ": cannot replace: " + os::last_error_text());
     unregister_temporary(p.registry_slot);
     p.temporary.clear();
     written.push_back(WrittenFile{p.target, p.bytes});
@@ -204,7 +188,7 @@ std::vector<WrittenFile> OutputFiles::commit() {
 
 void remove_live_temporaries() noexcept {
   for (Slot& slot : g_slots)
-    if (slot.state.load() == 2) ::unlink(slot.path);
+    if (slot.state.load() == 2) os::remove_file(slot.path);
 }
 
 }  // namespace strata

@@ -2,8 +2,6 @@
 // STRATA_morph_compression container (Draco connectivity + the layered stream) and prints one
 // summary line (or one JSON object with --json). A file without morph animation is written too
 // (static meshes as --keep-static says), with a note on stderr, and exits 0.
-#include <unistd.h>
-
 #include <chrono>
 #include <iomanip>
 #include <iostream>
@@ -14,6 +12,7 @@
 #include "codec_options.h"
 #include "command.h"
 #include "common/error.h"
+#include "common/os.h"
 #include "container/container.h"
 #include "gltf/document.h"
 #include "gltf/stored.h"
@@ -95,7 +94,7 @@ void run_encode(const EncodeArgs& a, CLI::App* cmd) {
               : a.normals == "regenerate" ? container::NormalsMode::kRegenerate
                                           : container::NormalsMode::kAuto;
   o.meshopt = !a.no_meshopt;
-  if (a.verbose || isatty(2)) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
+  if (a.verbose || os::stderr_is_terminal()) o.progress = [](const std::string& m) { std::cerr << "strata encode: " << m << "\n"; };
   container::EncodeResult r = container::encode_document(doc, o);
   const std::vector<WrittenFile> written = gltf::write_document(r.document, a.output, container::write_options());
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

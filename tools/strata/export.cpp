@@ -1,7 +1,5 @@
 // strata export: every glTF primitive with POSITION morph targets -> an OBJ frame sequence, or
 // the one animated primitive -> a PC2/MDD point cache.
-#include <unistd.h>
-
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -9,6 +7,7 @@
 
 #include "command.h"
 #include "common/error.h"
+#include "common/os.h"
 #include "container/container.h"
 #include "gltf/document.h"
 #include "gltf/sequence.h"
@@ -79,7 +78,7 @@ void run_export(const ExportArgs& a) {
                    ("mesh" + std::to_string(p.mesh) + "_primitive" + std::to_string(p.primitive)))
                       .string();
     io::Progress progress;
-    if (::isatty(2))
+    if (os::stderr_is_terminal())
       progress = [&p](size_t done, size_t total) {
         std::cerr << "\rmesh " << p.mesh << " primitive " << p.primitive << ": writing frame " << done << "/"
                   << total << (done == total ? "\n" : "") << std::flush;

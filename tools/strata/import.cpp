@@ -1,7 +1,5 @@
 // strata import: an OBJ/OFF sequence (files or a directory), or a PC2/MDD point cache on a base
 // mesh's connectivity (--mesh), -> glTF morph-target animation.
-#include <unistd.h>
-
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -9,6 +7,7 @@
 
 #include "command.h"
 #include "common/error.h"
+#include "common/os.h"
 #include "gltf/document.h"
 #include "gltf/sequence.h"
 #include "io/io.h"
@@ -51,7 +50,7 @@ MeshSequence read_cached_sequence(const ImportArgs& a, std::vector<SourceFile>& 
 void run_import(const ImportArgs& a) {
   io::Progress progress;
   // Progress only for a person watching: never into a pipe or a log.
-  if (::isatty(2))
+  if (os::stderr_is_terminal())
     progress = [](size_t done, size_t total) {
       std::cerr << "\rreading frame " << done << "/" << total << (done == total ? "\n" : "") << std::flush;
     };

@@ -6,6 +6,7 @@
 #include "command.h"
 #include "common/error.h"
 #include "common/files.h"
+#include "common/os.h"
 
 namespace strata::cli {
 
@@ -31,13 +32,6 @@ void remove_temporaries_and_reraise(int signal_number) {
   std::raise(signal_number);
 }
 
-void install_signal_cleanup() {
-  struct sigaction action {};
-  action.sa_handler = remove_temporaries_and_reraise;
-  sigemptyset(&action.sa_mask);
-  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
-}
-
 }  // namespace
 void add_max_memory_option(CLI::App& cmd, uint64_t& mib, const std::string& work) {
   mib = kDefaultMaxMemory >> 20;
@@ -50,7 +44,7 @@ void add_max_memory_option(CLI::App& cmd, uint64_t& mib, const std::string& work
 
 int main(int argc, char** argv) {
   using namespace strata::cli;
-  install_signal_cleanup();
+  strata::os::on_termination_signals(remove_temporaries_and_reraise);
   CLI::App app{"strata: layered predictive compression of animated meshes in glTF"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "strata 0.1.0");
