@@ -36,8 +36,10 @@ struct MeshFrame {
 MeshFrame parse_obj(std::string_view text, const std::string& what);
 MeshFrame parse_off(std::string_view text, const std::string& what);
 
-// Reads one .obj or .off file (chosen by extension, case-insensitive).
-MeshFrame read_mesh_file(const std::string& path);
+// Reads one .obj or .off file (chosen by extension, case-insensitive) through read_regular_file:
+// a directory, FIFO or device, a file larger than `max_bytes` or one that cannot be opened is an
+// Error naming it. `source` (if given) receives the file read.
+MeshFrame read_mesh_file(const std::string& path, uint64_t max_bytes = UINT64_MAX, SourceFile* source = nullptr);
 
 // True for names ending in .obj or .off (any case).
 bool is_mesh_file_name(const std::string& path);
@@ -51,11 +53,13 @@ bool is_mesh_file_name(const std::string& path);
 std::vector<std::string> list_frame_files(const std::vector<std::string>& inputs);
 
 // Reads the frames listed by list_frame_files(inputs) into one sequence; frame k gets time k/fps.
-// Throws Error naming the file whose vertex count or connectivity differs from the first frame.
+// Throws Error naming the file whose vertex count or connectivity differs from the first frame,
+// or that read_mesh_file refuses (`max_bytes` per file).
 // The sequence name is the first frame's OBJ object name (`o NAME`, as format_obj writes it); without
 // one, the directory name when one directory is given, else the first file's name without
 // extension and trailing frame number.
-MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps = kDefaultFps, const Progress& progress = {});
+MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps = kDefaultFps, const Progress& progress = {},
+                           uint64_t max_bytes = UINT64_MAX);
 
 // OBJ text of one frame: a comment line, `o NAME` (the sequence name, if not empty), `v x y z` per
 // vertex, `f a b c` per triangle (1-based).
@@ -94,9 +98,10 @@ std::optional<PointCacheFormat> point_cache_format(const std::string& path);
 PointCache parse_pc2(const std::vector<uint8_t>& bytes, const std::string& what, double fps);
 PointCache parse_mdd(const std::vector<uint8_t>& bytes, const std::string& what);
 
-// Reads a .pc2 or .mdd file (by extension) through read_regular_file. `fps`: PC2's scene frame
-// rate (default kDefaultFps); for MDD, when given, replaces the file's times by k / fps.
-PointCache read_point_cache(const std::string& path, std::optional<double> fps, SourceFile* source = nullptr);
+// Reads a .pc2 or .mdd file (by extension) through read_regular_file (at most `max_bytes`). `fps`:
+// PC2's scene frame rate (default kDefaultFps); for MDD, when given, replaces the file's times by k / fps.
+PointCache read_point_cache(const std::string& path, std::optional<double> fps, SourceFile* source = nullptr,
+                            uint64_t max_bytes = UINT64_MAX);
 
 // The animation of `base`'s triangles moved by the cache. Throws Error when the point count is
 // not the base's vertex count or the times do not increase. Named after the base's OBJ object,

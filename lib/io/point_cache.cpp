@@ -164,10 +164,10 @@ PointCache parse_mdd(const std::vector<uint8_t>& bytes, const std::string& what)
   return cache;
 }
 
-PointCache read_point_cache(const std::string& path, std::optional<double> fps, SourceFile* source) {
+PointCache read_point_cache(const std::string& path, std::optional<double> fps, SourceFile* source, uint64_t max_bytes) {
   const std::optional<PointCacheFormat> format = point_cache_format(path);
   require(format.has_value(), path + ": unknown point cache type (expected .pc2 or .mdd)");
-  const std::vector<uint8_t> bytes = read_regular_file(path, path, source);
+  const std::vector<uint8_t> bytes = read_regular_file(path, path, source, false, max_bytes);
   if (*format == PointCacheFormat::pc2) return parse_pc2(bytes, path, fps.value_or(kDefaultFps));
   PointCache cache = parse_mdd(bytes, path);
   if (fps) {

@@ -71,12 +71,11 @@ bool is_mesh_file_name(const std::string& path) {
   return ext == ".obj" || ext == ".off";
 }
 
-MeshFrame read_mesh_file(const std::string& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw Error(path + ": is a directory, expected an .obj or .off file");
+MeshFrame read_mesh_file(const std::string& path, uint64_t max_bytes, SourceFile* source) {
   const std::string ext = lower_extension(path);
   if (ext != ".obj" && ext != ".off") throw Error(path + ": unknown file type (expected .obj or .off)");
-  const std::string text = detail::read_file(path);
+  const std::vector<uint8_t> bytes = read_regular_file(path, path, source, false, max_bytes);
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   return ext == ".obj" ? parse_obj(text, path) : parse_off(text, path);
 }
 
@@ -109,7 +108,8 @@ std::vector<std::string> list_frame_files(const std::vector<std::string>& inputs
   return paths;
 }
 
-MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps, const Progress& progress) {
+MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps, const Progress& progress,
+                           uint64_t max_bytes) {
   require(std::isfinite(fps) && fps > 0 && fps <= 1e6, "frame rate must be positive and finite, got " + std::to_string(fps));
   const std::vector<std::string> paths = list_frame_files(inputs);
   MeshSequence s;
@@ -119,7 +119,7 @@ MeshSequence read_sequence(const std::vector<std::string>& inputs, double fps, c
                : name_from_file(paths[0]);
   if (s.name.empty() || s.name == ".") s.name = "sequence";
   for (size_t f = 0; f < paths.size(); ++f) {
-    MeshFrame frame = read_mesh_file(paths[f]);
+    MeshFrame frame = read_mesh_file(paths[f], max_bytes);
     if (f == 0) {
       if (!frame.object_name.empty()) s.name = frame.object_name;
       s.vertex_count = frame.vertex_count();

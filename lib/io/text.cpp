@@ -1,12 +1,7 @@
 #include "io/text.h"
 
-#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstring>
-#include <fstream>
-
-#include "common/error.h"
 
 namespace strata::io::detail {
 namespace {
@@ -70,19 +65,5 @@ bool parse_int(std::string_view token, int64_t& value) {
 }
 
 std::string where(const std::string& what, size_t line) { return what + ":" + std::to_string(line) + ": "; }
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
-  // Read in large blocks: the file's size is not trusted (it may change or be a pipe).
-  std::string content;
-  char block[1 << 16];
-  while (in) {
-    in.read(block, sizeof(block));
-    content.append(block, size_t(in.gcount()));
-  }
-  if (in.bad()) throw Error(path + ": read error");
-  return content;
-}
 
 }  // namespace strata::io::detail

@@ -37,7 +37,4 @@ bool parse_int(std::string_view token, int64_t& value);
 // "what:line: " prefix for error messages.
 std::string where(const std::string& what, size_t line);
 
-// Reads a whole file; throws Error naming it if it cannot be opened or read.
-std::string read_file(const std::string& path);
-
 }  // namespace strata::io::detail

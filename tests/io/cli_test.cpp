@@ -2,6 +2,7 @@
 // a user runs them. Skips when the CLI has not been built into STRATA_BINARY_DIR; the real-data
 // checks skip when STRATA_DATA_DIR is absent.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -370,6 +371,37 @@ TEST_F(Cli, BadPointCachesGiveOneClearError) {
   const Result self = strata("export " + path("a.glb") + " -o " + path("a.glb") + " --format mdd");
   EXPECT_EQ(self.code, 1);
   EXPECT_EQ(fs::file_size(path("a.glb")), size);
+}
+
+// The --mesh base and the OBJ/OFF frames are read like every other input (read_regular_file): a
+// directory, a FIFO (which must not hang the import: each run is under `timeout`), a file over
+// --max-memory and a path that cannot be opened each give one error line naming the file.
+TEST_F(Cli, MeshFilesAreReadLikeEveryOtherInput) {
+  std::ofstream(path("good.pc2"), std::ios::binary) << pc2_bytes(synth::cloth_sheet(3, 3), 1.0f);
+  fs::create_directories(path("folder.obj"));
+  ASSERT_EQ(::mkfifo(path("pipe.off").c_str(), 0600), 0);
+  std::ofstream(path("huge.obj")).close();
+  fs::resize_file(path("huge.obj"), (uintmax_t(2) << 20) + 1);  // sparse: 2 MiB + 1 byte
+  fs::create_symlink(path("nowhere.obj"), path("dangling.obj"));
+  const std::string cache = "import " + path("good.pc2") + " --mesh ";
+  struct Case {
+    std::string args, message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {cache + path("folder.obj"), path("folder.obj") + ": is a directory"},
+           {cache + path("pipe.off"), path("pipe.off") + ": is not a regular file (a FIFO, device or socket)"},
+           {cache + path("huge.obj") + " --max-memory 2", path("huge.obj") + ": 2097153 bytes is more than the memory cap"},
+           {cache + path("dangling.obj"), path("dangling.obj") + ": cannot open: No such file or directory"},
+           {"import " + path("pipe.off"), path("pipe.off") + ": is not a regular file"},
+           {"import " + path("huge.obj") + " --max-memory 2", path("huge.obj") + ": 2097153 bytes is more than the memory cap"},
+       }) {
+    const Result r = run("timeout 60 " + kStrata + " " + c.args + " -o " + path("x.glb"));
+    EXPECT_EQ(r.code, 1) << c.args;
+    EXPECT_EQ(r.out, "");
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(path("x.glb")));
+  }
 }
 
 }  // namespace

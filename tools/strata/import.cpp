@@ -22,6 +22,7 @@ struct ImportArgs {
   double fps = io::kDefaultFps;
   bool fps_given = false;  // --fps on the command line (MDD files have their own times)
   bool json = false;
+  uint64_t max_memory_mib = 0;  // --max-memory: the largest input file read
 };
 
 // A point cache on the triangles of the base mesh (.obj/.off, or the first triangle primitive of a
@@ -29,12 +30,14 @@ struct ImportArgs {
 MeshSequence read_cached_sequence(const ImportArgs& a, std::vector<SourceFile>& sources) {
   require(a.inputs.size() == 1, "a point cache is imported alone: give one .pc2 or .mdd file with --mesh");
   const std::string& cache_path = a.inputs[0];
+  const uint64_t max_bytes = a.max_memory_mib << 20;
   io::MeshFrame base;
   if (io::is_mesh_file_name(a.mesh)) {
-    base = io::read_mesh_file(a.mesh);
-    sources.push_back(source_file(a.mesh));
+    SourceFile mesh_source;
+    base = io::read_mesh_file(a.mesh, max_bytes, &mesh_source);
+    sources.push_back(mesh_source);
   } else {
-    const gltf::Document document = gltf::read_document(a.mesh);
+    const gltf::Document document = gltf::read_document(a.mesh, max_bytes);
     MeshSequence mesh = gltf::first_triangle_mesh(document);
     base.positions = std::move(mesh.positions);
     base.indices = std::move(mesh.indices);
@@ -42,7 +45,8 @@ MeshSequence read_cached_sequence(const ImportArgs& a, std::vector<SourceFile>& 
     sources.insert(sources.end(), document.sources.begin(), document.sources.end());
   }
   SourceFile cache_source;
-  io::PointCache cache = io::read_point_cache(cache_path, a.fps_given ? std::optional<double>(a.fps) : std::nullopt, &cache_source);
+  io::PointCache cache = io::read_point_cache(cache_path, a.fps_given ? std::optional<double>(a.fps) : std::nullopt,
+                                              &cache_source, max_bytes);
   sources.push_back(cache_source);
   return io::apply_point_cache(std::move(cache), base, cache_path, a.mesh);
 }
@@ -61,7 +65,7 @@ void run_import(const ImportArgs& a) {
   } else {
     for (const std::string& input : a.inputs)
       require(!io::point_cache_format(input), input + ": a point cache holds no triangles: give the mesh with --mesh");
-    sequence = io::read_sequence(a.inputs, a.fps, progress);
+    sequence = io::read_sequence(a.inputs, a.fps, progress, a.max_memory_mib << 20);
     for (const std::string& frame : io::list_frame_files(a.inputs)) sources.push_back(source_file(frame));
   }
   gltf::Document document = gltf::make_sequence_document(sequence);
@@ -107,6 +111,7 @@ void add_import_command(CLI::App& app) {
   cmd->add_option("--mesh", args->mesh, "base mesh of a point cache: .obj, .off, .gltf or .glb")->default_str("none");
   CLI::Option* fps = cmd->add_option("--fps", args->fps, "frames per second (MDD: the file's times unless given)")
                          ->check(CLI::PositiveNumber);
+  add_max_memory_option(*cmd, args->max_memory_mib, "each input file");
   cmd->add_flag("--json", args->json, "print one JSON object");
   cmd->callback([args, fps] {
     args->fps_given = fps->count() > 0;
