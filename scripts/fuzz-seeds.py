@@ -20,7 +20,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 # Bytes at the start of an input that select how it is read (entry_points.h): kept as they are.
-PREFIX = {"stream": 2, "mesh_text": 1}
+PREFIX = {"stream": 2, "mesh_text": 1, "point_cache": 1}
 
 
 def run(cmd):

@@ -8,7 +8,7 @@
 # SECONDS is CPU time of the fuzzer process (on a loaded machine wall time says little): a watcher
 # interrupts libFuzzer once the process has used that much (libFuzzer then prints its final
 # stats); a wall-clock limit of 20x SECONDS is only a safety net.
-# Harnesses: gltf mesh_text stream container c_api cli. The corpus of each grows in
+# Harnesses: gltf mesh_text point_cache stream container c_api cli. The corpus of each grows in
 # build-fuzz/corpus/<harness> (kept between runs); it starts from the generated seeds
 # (scripts/fuzz-seeds.py) and the committed regression inputs (tests/fuzz/regressions/<harness>).
 # A finding (crash, leak, sanitizer report, timeout, OOM) is written to
@@ -20,7 +20,7 @@ cd "$(dirname "$0")/.."
 ./scripts/setup.sh  # clang-14, libclang-rt-14-dev, gltfpack (seeds); quick when already installed
 SECONDS_EACH="${1:-45}"
 [ $# -gt 0 ] && shift
-HARNESSES="${*:-gltf mesh_text stream container c_api cli}"
+HARNESSES="${*:-gltf mesh_text point_cache stream container c_api cli}"
 B="${STRATA_FUZZ_BUILD_DIR:-build-fuzz}"
 CC_FUZZ="${STRATA_FUZZ_CC:-clang-14}"
 CXX_FUZZ="${STRATA_FUZZ_CXX:-clang++-14}"

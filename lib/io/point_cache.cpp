@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 #include "common/error.h"
 #include "io/io.h"
@@ -85,6 +86,16 @@ std::vector<float> load_positions(const uint8_t* p, uint32_t frames, uint32_t po
 
 std::string byte_count(uint64_t bytes) { return std::to_string(bytes) + (bytes == 1 ? " byte" : " bytes"); }
 
+// Frame k at k * scene_frames / fps seconds, each time a finite float.
+std::vector<float> evenly_spaced_times(uint32_t frames, double scene_frames, double fps, const std::string& what) {
+  require(double(frames - 1) * scene_frames / fps <= std::numeric_limits<float>::max(),
+          what + ": frame " + std::to_string(frames - 1) + " would be beyond the largest float time (" +
+              std::to_string(fps) + " fps is too low for it)");
+  std::vector<float> times(frames);
+  for (uint32_t k = 0; k < frames; ++k) times[k] = float(double(k) * scene_frames / fps);
+  return times;
+}
+
 // Frame times evenly spaced? PC2 stores a start and a fixed step only.
 bool evenly_spaced(const std::vector<float>& times) {
   if (times.size() < 2) return true;
@@ -132,8 +143,7 @@ PointCache parse_pc2(const std::vector<uint8_t>& bytes, const std::string& what,
   cache.point_count = points;
   cache.positions = load_positions(p + kPc2HeaderBytes, samples, points, false, what);
   // Sample k is at scene frame startFrame + k * sampleRate; the animation starts at time 0.
-  cache.times.resize(samples);
-  for (uint32_t k = 0; k < samples; ++k) cache.times[k] = float(double(k) * sample_rate / fps);
+  cache.times = evenly_spaced_times(samples, sample_rate, fps, what);
   return cache;
 }
 
@@ -172,7 +182,7 @@ PointCache read_point_cache(const std::string& path, std::optional<double> fps, 
   PointCache cache = parse_mdd(bytes, path);
   if (fps) {
     require(std::isfinite(*fps) && *fps > 0, path + ": frame rate must be positive and finite");
-    for (size_t k = 0; k < cache.times.size(); ++k) cache.times[k] = float(double(k) / *fps);
+    cache.times = evenly_spaced_times(uint32_t(cache.times.size()), 1.0, *fps, path);
   }
   return cache;
 }

@@ -35,8 +35,9 @@ struct EntryPoint {
   bool (*run)(const uint8_t* data, size_t size);
 };
 const EntryPoint kEntryPoints[] = {
-    {"gltf", strata_fuzz::gltf},           {"mesh_text", strata_fuzz::mesh_text}, {"stream", strata_fuzz::stream},
-    {"container", strata_fuzz::container}, {"c_api", strata_fuzz::c_api},         {"cli", strata_fuzz::cli},
+    {"gltf", strata_fuzz::gltf},           {"mesh_text", strata_fuzz::mesh_text}, {"point_cache", strata_fuzz::point_cache},
+    {"stream", strata_fuzz::stream},       {"container", strata_fuzz::container}, {"c_api", strata_fuzz::c_api},
+    {"cli", strata_fuzz::cli},
 };
 
 std::vector<uint8_t> as_bytes(const std::string& s) { return std::vector<uint8_t>(s.begin(), s.end()); }
@@ -111,6 +112,16 @@ TEST(FuzzRegressions, EntryPointsDecodeValidInput) {
   EXPECT_TRUE(strata_fuzz::mesh_text(text.data(), text.size()));
   text.push_back('f');  // "f" without indices
   EXPECT_FALSE(strata_fuzz::mesh_text(text.data(), text.size()));
+
+  // Point caches of the same mesh: PC2 (first byte even) and MDD (odd); cut short, refused.
+  for (io::PointCacheFormat format : {io::PointCacheFormat::pc2, io::PointCacheFormat::mdd}) {
+    std::vector<uint8_t> cache = {uint8_t(format == io::PointCacheFormat::mdd ? 1 : 0)};
+    const std::vector<uint8_t> bytes = io::format_point_cache(s, format);
+    cache.insert(cache.end(), bytes.begin(), bytes.end());
+    EXPECT_TRUE(strata_fuzz::point_cache(cache.data(), cache.size()));
+    cache.pop_back();
+    EXPECT_FALSE(strata_fuzz::point_cache(cache.data(), cache.size()));
+  }
 
   const Layers layers = decompose(s.indices.data(), s.indices.size(), s.vertex_count, DecomposeOptions{});
   EncodeOptions o;

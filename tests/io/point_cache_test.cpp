@@ -2,8 +2,12 @@
 // sizes, and format -> parse giving back the same bits.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include "common/error.h"
@@ -141,6 +145,26 @@ TEST(PointCache, NonFiniteValuesAreRefused) {
     for (int k = 0; k < 4; ++k) mdd.data[12 + k] = uint8_t(bits >> (24 - 8 * k));  // time of frame 1, big-endian
     expect_error([&] { io::parse_mdd(mdd.data, "a.mdd"); }, {"time of frame 1 is not finite"});
   }
+}
+
+// A finite sampleRate whose last sample's time is beyond a float at the frame rate: the time
+// would be infinite (written to glTF as null).
+TEST(PointCache, SampleTimesBeyondAFloatAreRefused) {
+  Bytes pc2 = pc2_header(1, 2, 0.0f, std::numeric_limits<float>::max(), 3);
+  for (int i = 0; i < 3 * 2 * 3; ++i) pc2.f32(0.0f);
+  expect_error([&] { io::parse_pc2(pc2.data, "a.pc2", 1.0); }, {"a.pc2", "frame 2 would be beyond the largest float time"});
+  EXPECT_NO_THROW(io::parse_pc2(pc2.data, "a.pc2", 30.0));  // 2 * FLT_MAX / 30: a float
+}
+
+// The same for an MDD file's frames spaced by --fps (read_point_cache): 1e-38 fps puts the last
+// of its 3 frames at 2e38 s, a float; 1e-39 fps at 2e39 s.
+TEST(PointCache, MddFramesSpacedBeyondAFloatAreRefused) {
+  const std::string path = (std::filesystem::temp_directory_path() / ("strata_mdd_" + std::to_string(::getpid()) + ".mdd")).string();
+  const std::vector<uint8_t> mdd = hand_built_mdd(false).data;
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(mdd.data()), std::streamsize(mdd.size()));
+  EXPECT_NO_THROW(io::read_point_cache(path, 1e-38));
+  expect_error([&] { io::read_point_cache(path, 1e-39); }, {".mdd", "frame 2 would be beyond the largest float time"});
+  std::filesystem::remove(path);
 }
 
 TEST(PointCache, CountsThatDisagreeWithTheMeshAreRefused) {

@@ -1,5 +1,5 @@
 # libFuzzer harnesses, one per entry point of entry_points.h (fuzz_gltf, fuzz_mesh_text,
-# fuzz_stream, fuzz_container, fuzz_c_api, fuzz_cli), and make_seeds, the generator of their seed
+# fuzz_point_cache, fuzz_stream, fuzz_container, fuzz_c_api, fuzz_cli), and make_seeds, the generator of their seed
 # inputs. Added by the top-level CMakeLists.txt when the compiler is a clang that links
 # -fsanitize=fuzzer; scripts/fuzz.sh configures such a build (clang-14, STRATA_FUZZ=ON: every
 # module instrumented for coverage, ASan and UBSan).
@@ -8,7 +8,7 @@ add_library(strata_fuzz_entry STATIC ${_harness_dir}/entry_points.cpp ${_harness
 target_include_directories(strata_fuzz_entry PUBLIC ${_harness_dir})
 target_link_libraries(strata_fuzz_entry PUBLIC strata)
 
-foreach(entry gltf mesh_text stream container c_api cli)
+foreach(entry gltf mesh_text point_cache stream container c_api cli)
   add_executable(fuzz_${entry} ${_harness_dir}/fuzz_main.cpp)
   target_compile_definitions(fuzz_${entry} PRIVATE STRATA_FUZZ_ENTRY=${entry})
   target_link_libraries(fuzz_${entry} PRIVATE strata_fuzz_entry)

@@ -2,9 +2,13 @@
 #include "entry_points.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -67,6 +71,46 @@ bool mesh_text(const uint8_t* data, size_t size) {
   return refused_or([&] {
     io::MeshFrame f = (data[0] & 1) ? io::parse_off(text, "fuzz.off") : io::parse_obj(text, "fuzz.obj");
     for (uint32_t i : f.indices) require(i < f.vertex_count(), "index out of range after parsing");
+  });
+}
+
+bool point_cache(const uint8_t* data, size_t size) {
+  if (size == 0) return false;
+  const bool mdd = (data[0] & 1) != 0;
+  const double fps = std::array<double, 4>{io::kDefaultFps, 24, 1, 1e-30}[(data[0] >> 1) & 3];
+  const std::vector<uint8_t> file(data + 1, data + size);
+  return refused_or([&] {
+    io::PointCache cache = mdd ? io::parse_mdd(file, "fuzz.mdd") : io::parse_pc2(file, "fuzz.pc2", fps);
+    // What a parsed cache promises (io.h): one time per frame, V finite xyz per frame.
+    const size_t frames = cache.times.size();
+    if (frames == 0 || cache.point_count == 0 || cache.positions.size() != frames * cache.point_count * 3)
+      throw std::logic_error("point cache: counts do not match the positions");
+    for (float v : cache.positions)
+      if (!std::isfinite(v)) throw std::logic_error("point cache: a non-finite position was accepted");
+    // Its first frame as the base mesh, one triangle (no triangle when there are fewer than 3 points).
+    io::MeshFrame base;
+    base.positions.assign(cache.positions.begin(), cache.positions.begin() + size_t(cache.point_count) * 3);
+    if (cache.point_count >= 3) base.indices = {0, 1, 2};
+    const MeshSequence s = io::apply_point_cache(std::move(cache), base, "fuzz", "base");
+    for (io::PointCacheFormat format : {io::PointCacheFormat::pc2, io::PointCacheFormat::mdd}) {
+      std::vector<uint8_t> bytes;
+      try {
+        bytes = io::format_point_cache(s, format);
+      } catch (const Error&) {
+        continue;  // PC2 refuses frame times that are not evenly spaced
+      }
+      // What strata writes it reads: a refusal here is a finding, not a refusal of the input.
+      io::PointCache back;
+      try {
+        back = format == io::PointCacheFormat::mdd ? io::parse_mdd(bytes, "back.mdd")
+                                                   : io::parse_pc2(bytes, "back.pc2", io::kDefaultFps);
+      } catch (const Error& e) {
+        throw std::logic_error(std::string("point cache: a written cache does not read back: ") + e.what());
+      }
+      if (back.positions.size() != s.positions.size() ||
+          std::memcmp(back.positions.data(), s.positions.data(), s.positions.size() * sizeof(float)) != 0)
+        throw std::logic_error("point cache: written positions read back different");
+    }
   });
 }
 

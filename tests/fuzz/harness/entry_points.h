@@ -33,6 +33,12 @@ bool gltf(const uint8_t* data, size_t size);
 // OBJ / OFF text: the first byte picks the format (even: OBJ, odd: OFF), the rest is the file.
 bool mesh_text(const uint8_t* data, size_t size);
 
+// PC2 / MDD point caches: the first byte picks the format (bit 0: PC2 or MDD) and PC2's frame rate
+// (bits 1-2: 30, 24, 1 or 1e-30 fps), the rest is the file; parsed, checked against what the parser promises, put on a base mesh of that many
+// vertices (as `strata import --mesh` does), written back in both formats and read again, which
+// must give the same positions.
+bool point_cache(const uint8_t* data, size_t size);
+
 // Stream decoder: byte 0 picks one of the built-in connectivities (stream_meshes.h), byte 1 the
 // decoding (layer limit, streaming or whole-sequence), the rest is a serialized stream.
 bool stream(const uint8_t* data, size_t size);

@@ -6,6 +6,7 @@
 //   container/  STRATA_morph_compression .glb / .gltf, several frame orders and layer counts
 //   c_api/      the same compressed files
 //   mesh_text/  [0] + OBJ text, [1] + OFF text
+//   point_cache/ [0] + PC2 file, [1] + MDD file (also one with Blender's extra rest frame)
 // Deterministic: the same bytes on every run and machine.
 #include <cstdio>
 #include <filesystem>
@@ -139,6 +140,15 @@ int main(int argc, char** argv) {
       write_bytes(out / "mesh_text" / (std::string(q.name) + ".obj"), {0}, std::vector<uint8_t>(obj.begin(), obj.end()));
       const std::string off = off_text(q.s);
       write_bytes(out / "mesh_text" / (std::string(q.name) + ".off"), {1}, std::vector<uint8_t>(off.begin(), off.end()));
+      // The whole sequence as point caches.
+      write_bytes(out / "point_cache" / (std::string(q.name) + ".pc2"), {0}, io::format_point_cache(q.s, io::PointCacheFormat::pc2));
+      std::vector<uint8_t> mdd = io::format_point_cache(q.s, io::PointCacheFormat::mdd);
+      write_bytes(out / "point_cache" / (std::string(q.name) + ".mdd"), {1}, mdd);
+      // Blender's exporter: a copy of frame 0 before it (the rest frame, which readers skip).
+      const auto frame0 = mdd.begin() + std::ptrdiff_t(8 + 4 * q.s.frame_count());
+      const std::vector<uint8_t> rest(frame0, frame0 + std::ptrdiff_t(size_t(q.s.vertex_count) * 12));
+      mdd.insert(frame0, rest.begin(), rest.end());
+      write_bytes(out / "point_cache" / (std::string(q.name) + "-rest.mdd"), {1}, mdd);
     }
     fs::remove_all(tmp);
   } catch (const std::exception& e) {
