@@ -170,6 +170,14 @@ std::vector<SequenceCandidate> sequence_candidates(const Document& doc) {
       for (const json& t : *targets) any_position = any_position || member(t, "POSITION") != nullptr;
       if (!any_position) continue;
       if (get_uint(prim, "mode", 4, pw) != 4) continue;  // see the comment at the top of the file
+      // Every member of a target is an accessor index (glTF's schema), checked here as the decoder
+      // checks it: `strata encode` copies the targets into its output, which must decode.
+      for (size_t t = 0; t < targets->size(); ++t) {
+        const json& target = (*targets)[t];
+        const std::string tw = pw + ".targets[" + std::to_string(t) + "]";
+        require(target.is_object(), tw + ": must be an object");
+        for (auto it = target.begin(); it != target.end(); ++it) detail::index_value(*it, accessors, tw + "." + it.key());
+      }
       const json* attributes = member(prim, "attributes");
       require(attributes && attributes->is_object(), pw + ".attributes: missing");
       SequenceCandidate c;

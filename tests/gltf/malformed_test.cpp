@@ -295,6 +295,19 @@ TEST(Malformed, TargetCountMismatch) {
   EXPECT_ERROR(glb, "base's count");
 }
 
+// A target member that is not an accessor index (here an `extras` object, found by fuzz_cli: the
+// encoder copied it into its output, which the decoder then refused) or one out of range.
+TEST(Malformed, TargetMembersAreAccessorIndices) {
+  auto glb = edited(valid_glb(), [](json& j, std::vector<uint8_t>&) {
+    j["meshes"][0]["primitives"][0]["targets"][0]["extras"] = json::array({json::array({0})});
+  });
+  EXPECT_ERROR(glb, "targets[0].extras: must be a non-negative integer");
+  glb = edited(valid_glb(), [](json& j, std::vector<uint8_t>&) {
+    j["meshes"][0]["primitives"][0]["targets"][0]["NORMAL"] = j["accessors"].size();
+  });
+  EXPECT_ERROR(glb, "targets[0].NORMAL: index");
+}
+
 TEST(Malformed, UnknownRequiredExtensionIsRefusedByName) {
   auto glb = edited(valid_glb(), [](json& j, std::vector<uint8_t>&) {
     j["extensionsUsed"] = {"VENDOR_magic_geometry"};
