@@ -71,6 +71,12 @@ add_test(NAME samples.player COMMAND player ${CMAKE_BINARY_DIR}/test-scratch/enc
 set_tests_properties(samples.player PROPERTIES LABELS samples FIXTURES_REQUIRED encoded_cloth
                      PASS_REGULAR_EXPRESSION "ticks \\(([2-9]|[1-9][0-9]+) seeks\\)" FAIL_REGULAR_EXPRESSION "player: ")
 
+# The decoder library holds no encoder symbol (nm over libstrata-decoder.a; skipped without nm).
+add_test(NAME install.decoder_has_no_encoder
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:strata_decoder>
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/decoder_symbols.cmake)
+set_tests_properties(install.decoder_has_no_encoder PROPERTIES LABELS install SKIP_REGULAR_EXPRESSION "SKIPPED:")
+
 # The fuzz entry points (tests/fuzz/harness), replayed by tests/fuzz.
 target_sources(test_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/entry_points.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/cli_path.cpp ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/harness/glb.cpp)
