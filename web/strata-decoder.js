@@ -7,6 +7,7 @@
 //   const strata = await loadStrataDecoder();
 //   const decoder = strata.createDecoder({ indices, vertexCount, stream, maxLayer: 0 });
 //   for (let f; (f = decoder.next()) !== null;) use(f.frame, f.positions);  // positions: V*3 floats
+//   decoder.seek(k);  // the next next() gives frame k (random access; streaming playback)
 //   decoder.free();
 //
 // `stream` is the stream header followed by its layer chunks (spec/bitstream.md section 3); only
@@ -104,6 +105,18 @@ export class StrataDecoder {
     if (frame < 0) throw new StrataError(this.module.lastError());
     // A fresh view every time: the heap's ArrayBuffer changes when memory grows.
     return { frame, positions: new Float32Array(w.HEAPU8.buffer, this.framePtr, this.vertexCount * 3) };
+  }
+
+  // Makes the next next() return frame `frame`, the same bytes a sequential decode gives it. A cold
+  // seek decodes the frames of frame's segment coded before it (the whole sequence up to it when the
+  // stream has no key frames: keyframeInterval 0); forward within the segment it continues.
+  // Throws StrataError for a frame out of range.
+  seek(frame) {
+    this.checkOpen();
+    if (!Number.isInteger(frame) || frame < 0 || frame >= this.frameCount) {
+      throw new StrataError(`seek to frame ${frame} of ${this.frameCount} frames`);
+    }
+    if (this.module.wasm._strata_wasm_seek(this.handle, frame) !== 0) throw new StrataError(this.module.lastError());
   }
 
   // All remaining frames, frame-major (F*V*3 floats), in a new array.

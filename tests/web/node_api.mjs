@@ -56,6 +56,28 @@ d.free();
 d.free();  // harmless
 throwsStrata(() => d.next(), /freed/);
 
+// Random access: seek(k) then next() gives frame k's native bytes, cold (backwards, other segments)
+// and forward, on streams with key frames (k7) and without (k0: a cold seek decodes from frame 0).
+for (const seekName of ['sphere-lbpc-patch-k7-q', 'sphere-hier8-auto-k7-rdo', name]) {
+  const sb = readFileSync(path.join(dir, seekName + '.idx'));
+  const seekIndices = new Uint32Array(sb.buffer.slice(sb.byteOffset, sb.byteOffset + sb.byteLength));
+  const seekFrames = new Float32Array(new Uint8Array(readFileSync(path.join(dir, seekName + '.f32'))).buffer);
+  const s = strata.createDecoder({ indices: seekIndices, vertexCount, stream: new Uint8Array(readFileSync(path.join(dir, seekName + '.stream'))) });
+  const n = vertexCount * 3;
+  for (const k of [17, 3, 23, 0, 8, 9, 15, 10]) {
+    s.seek(k);
+    const r = s.next();
+    assert.equal(r.frame, k, `${seekName}: seek(${k}) then next()`);
+    assert.deepEqual(r.positions, seekFrames.subarray(k * n, (k + 1) * n), `${seekName}: frame ${k} after a seek`);
+    const after = s.next();  // sequential decoding goes on from there
+    if (k + 1 < s.frameCount) assert.deepEqual(after.positions, seekFrames.subarray((k + 1) * n, (k + 2) * n));
+  }
+  throwsStrata(() => s.seek(24), /seek to frame 24 of 24/);
+  throwsStrata(() => s.seek(-1), /seek to frame -1/);
+  s.free();
+  throwsStrata(() => s.seek(0), /freed/);
+}
+
 // Coarse: the base layer only, from the stream cut after chunk 1.
 const cut = headerSize(stream) + d.layers[0].bytes;
 const coarse = strata.createDecoder({ indices, vertexCount, stream: stream.subarray(0, cut), maxLayer: 1 });

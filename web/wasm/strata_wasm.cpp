@@ -131,6 +131,19 @@ int32_t strata_wasm_next(strata_wasm_decoder* d) {
       });
 }
 
+// Seeks to `frame`: SequenceDecoder::seek restarts from clean state, so a decoder that failed in
+// next() may seek again (and fails again when it reaches the corrupt data).
+int32_t strata_wasm_seek(strata_wasm_decoder* d, uint32_t frame) {
+  return guarded(
+      [&]() -> int32_t {
+        strata::require(d != nullptr, "no decoder");
+        d->decoder->seek(frame);
+        d->failure.clear();
+        return 0;
+      },
+      [] { return int32_t(-2); });
+}
+
 // The frame buffer (V*3 floats) that next() writes; stable for the decoder's lifetime.
 float* strata_wasm_frame(strata_wasm_decoder* d) { return d ? d->frame.data() : nullptr; }
 

@@ -25,6 +25,10 @@ void strata_wasm_free(strata_wasm_decoder* d);
 int32_t strata_wasm_next(strata_wasm_decoder* d);
 // The frame buffer (V*3 floats) next() writes; stable for the decoder's lifetime.
 float* strata_wasm_frame(strata_wasm_decoder* d);
+// Makes the next next() return frame `frame` (< frame count), the same bytes a sequential decode
+// gives it (SequenceDecoder::seek: a cold seek decodes at most the frames of one segment coded
+// before it). Clears a failure of next(). Returns 0, or -2 on error (a frame out of range).
+int32_t strata_wasm_seek(strata_wasm_decoder* d, uint32_t frame);
 
 uint32_t strata_wasm_vertex_count(const strata_wasm_decoder* d);
 uint32_t strata_wasm_frame_count(const strata_wasm_decoder* d);
