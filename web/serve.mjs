@@ -3,7 +3,7 @@
 //   node web/serve.mjs [--port 8080] [--host 127.0.0.1] [--mount /data=DIR]...
 //
 // Serves the repository (so the viewer finds web/, web/dist/ and node_modules/three/) on
-// localhost; / redirects to the viewer. --mount serves DIR under a URL prefix as well (the
+// localhost, cross-origin isolated (COOP/COEP); / redirects to the viewer. --mount serves DIR under a URL prefix as well (the
 // browser test serves its scratch files that way). --port 0 picks a free port. The first line on
 // stdout is "serving http://HOST:PORT/", so a script can wait for it.
 import http from 'node:http';
@@ -98,6 +98,10 @@ const server = http.createServer((req, res) => {
         'Content-Type': TYPES[path.extname(file).toLowerCase()] || 'application/octet-stream',
         'Content-Length': st2.size,
         'Cache-Control': 'no-store',
+        // Cross-origin isolation (everything is same-origin here): pages may then measure their
+        // memory (performance.measureUserAgentSpecificMemory, the browser test's streaming check).
+        'Cross-Origin-Opener-Policy': 'same-origin',
+        'Cross-Origin-Embedder-Policy': 'require-corp',
       });
       if (req.method === 'HEAD') {
         res.end();

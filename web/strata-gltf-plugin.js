@@ -36,12 +36,25 @@
 //   keepFrames      keep the decoded frames (F*P*3 floats, P the stream's points: pointCount in the
 //                   stats with a weld map, else vertexCount) in the stats entry, as `frames`
 //                   (default false: the geometry holds base + deltas only).
+//   streaming       'auto' (default: from streamingThreshold vertex-frames on), true or false:
+//                   play a mesh sequence from one POSITION (and NORMAL) attribute that a worker
+//                   decodes ahead of the playhead, instead of a morph target per frame
+//                   (strata-stream.js). The clip then animates the mesh's `strataFrame` (a discrete
+//                   track of frame indices at the file's keyframe times), so AnimationMixer plays,
+//                   loops and seeks it as usual; `mesh.strataStream` has its stats. Needs a one-hot
+//                   weights animation (a mesh sequence; 'auto' keeps morph targets otherwise).
+//                   Seeking costs up to one segment: encode with --keyframe N for random access.
+//   streamingThreshold vertex-frames from which 'auto' streams (default STREAMING_THRESHOLD, 4e6).
+//   streamDepth     frames the worker decodes ahead of the playhead (default 8).
 //   onStats(stats)  called per decoded primitive with { mesh, primitive, vertexCount, frameCount,
-//                   layerCount, maxLayer, layerBytes[], layerVertices[], decodeMs, inWorker }.
+//                   layerCount, maxLayer, layerBytes[], layerVertices[], decodeMs, inWorker, mode
+//                   ('morph' or 'streaming'), stream (the StrataStream when streaming) }.
 
-import { BufferAttribute } from 'three';
+import { Box3, BufferAttribute, DynamicDrawUsage, InterpolateDiscrete, InterpolateLinear, NumberKeyframeTrack, Sphere, Vector3 } from 'three';
 import { decodeStream } from './strata-decoder.js';
 import { mapPointsToVertices, parseWeldMap } from './strata-vertex-map.js';
+import { regeneratedNormalTargets } from './strata-normals.js';
+import { openStream } from './strata-stream.js';
 
 export const EXTENSION_NAME = 'STRATA_morph_compression';
 const DRACO = 'KHR_draco_mesh_compression';
@@ -59,6 +72,12 @@ const BUILT_IN = new Set([
   'EXT_meshopt_compression', 'EXT_mesh_gpu_instancing', 'KHR_materials_bump',
 ]);
 
+// Vertex-frames from which streaming: 'auto' streams a mesh: 4 M vertex-frames are 48 MB of float
+// morph targets in the page and as much again (64 MB: RGBA) in the GPU's morph texture, beside
+// the decode of the whole sequence up front. Below it morph targets cost less than a worker and
+// give free random access; above it the streaming mode's few frames (V x 3 floats each) win.
+export const STREAMING_THRESHOLD = 4e6;
+
 function fail(message) {
   throw new Error(`${EXTENSION_NAME}: ${message}`);
 }
@@ -67,7 +86,10 @@ export class StrataPlugin {
   constructor(parser, options = {}) {
     this.name = EXTENSION_NAME;
     this.parser = parser;
-    this.options = { maxLayer: 0, worker: 'auto', workerThreshold: 1e6, keepFrames: false, onStats: null, ...options };
+    this.options = {
+      maxLayer: 0, worker: 'auto', workerThreshold: 1e6, keepFrames: false, onStats: null,
+      streaming: 'auto', streamingThreshold: STREAMING_THRESHOLD, streamDepth: 8, ...options,
+    };
     this.stats = [];  // one entry per decoded primitive
   }
 
@@ -160,27 +182,196 @@ export class StrataPlugin {
     });
   }
 
+  // Morph targets or streaming for a mesh (a promise, one per mesh): 'streaming' when the option
+  // asks for it (or, with 'auto', from streamingThreshold vertex-frames on), every primitive with
+  // targets is compressed and every weights animation of the mesh's nodes is one-hot (a mesh
+  // sequence: one frame at a time). With streaming: true a mesh that cannot stream fails the load.
+  meshMode(meshIndex) {
+    if (!this.modes) this.modes = new Map();
+    if (!this.modes.has(meshIndex)) this.modes.set(meshIndex, this.chooseMode(meshIndex));
+    return this.modes.get(meshIndex);
+  }
+
+  async chooseMode(meshIndex) {
+    const option = this.options.streaming;
+    if (option === false) return 'morph';
+    const json = this.parser.json;
+    const meshDef = json.meshes[meshIndex];
+    let vertexFrames = 0;
+    for (const p of meshDef.primitives) {
+      const ext = p.extensions && p.extensions[EXTENSION_NAME];
+      const position = json.accessors && json.accessors[p.attributes && p.attributes.POSITION];
+      if (ext && position) vertexFrames += position.count * ((p.targets || []).length + 1);
+    }
+    if (option === 'auto' && vertexFrames < this.options.streamingThreshold) return 'morph';
+    const why = await this.whyNotStreamed(meshIndex);
+    if (why === null) return 'streaming';
+    if (option === true) fail(`mesh ${meshIndex} cannot stream: ${why}`);
+    return 'morph';
+  }
+
+  // Null when the mesh can stream, else the reason. Keeps each weights channel's frame keys.
+  async whyNotStreamed(meshIndex) {
+    if (typeof Worker === 'undefined') return 'no Web Worker here';
+    const json = this.parser.json;
+    if (json.meshes[meshIndex].primitives.some((p) => p.targets && !(p.extensions && p.extensions[EXTENSION_NAME]))) {
+      return 'it has morph targets outside STRATA_morph_compression';
+    }
+    const targetCount = streamedTargetCount(json, meshIndex);
+    for (const { sampler } of this.weightsChannels(meshIndex)) {
+      if (sampler.interpolation === 'CUBICSPLINE') return 'its weights animation is CUBICSPLINE';
+      const keys = await this.frameKeys(sampler, targetCount);
+      if (!keys) return 'its weights animation is not one-hot (a blend of several targets)';
+    }
+    return null;
+  }
+
+  // The weights channels of the nodes that instance mesh meshIndex: [{ animation, channel, sampler }].
+  weightsChannels(meshIndex) {
+    const json = this.parser.json;
+    const out = [];
+    (json.animations || []).forEach((animation, a) => {
+      for (const channel of animation.channels || []) {
+        const node = channel.target && json.nodes && json.nodes[channel.target.node];
+        if (!node || node.mesh !== meshIndex || channel.target.path !== 'weights') continue;
+        const sampler = animation.samplers && animation.samplers[channel.sampler];
+        if (!sampler) fail(`animation ${a}: a channel's sampler does not exist`);
+        out.push({ animation: a, channel, sampler });
+      }
+    });
+    return out;
+  }
+
+  // A one-hot weights sampler as frame keys: { times, frames } (frame k when target k-1 has weight
+  // 1, frame 0 when all are 0), or null when it is not one-hot. The usual sparse output (spec:
+  // "Weights animations") is read as it is stored, without the F x (F-1) dense array.
+  frameKeys(sampler, targetCount) {
+    if (!this.keys) this.keys = new Map();
+    if (!this.keys.has(sampler)) this.keys.set(sampler, this.readFrameKeys(sampler, targetCount));
+    return this.keys.get(sampler);
+  }
+
+  async readFrameKeys(sampler, targetCount) {
+    const json = this.parser.json;
+    const input = await this.parser.getDependency('accessor', sampler.input);
+    const times = input.array;
+    const keyCount = input.count;
+    const output = json.accessors[sampler.output];
+    if (!output || output.count !== keyCount * targetCount) fail('a weights animation has the wrong number of outputs');
+    const frames = new Float32Array(keyCount);
+    const hot = (element, value) => {
+      if (value === 0) return true;
+      if (value !== 1) return false;
+      const key = Math.floor(element / targetCount);
+      if (frames[key] !== 0) return false;  // two targets at 1
+      frames[key] = (element % targetCount) + 1;
+      return true;
+    };
+    if (output.sparse && output.bufferView === undefined && output.componentType === 5126) {
+      const sparse = output.sparse;
+      const count = sparse.count;
+      const indexSize = { 5121: 1, 5123: 2, 5125: 4 }[sparse.indices && sparse.indices.componentType];
+      if (!Number.isInteger(count) || count < 1 || count > output.count || !indexSize) fail('a weights animation has a malformed sparse accessor');
+      const [indexView, valueView] = await Promise.all([sparse.indices.bufferView, sparse.values.bufferView]
+        .map((v) => this.parser.getDependency('bufferView', v)));
+      const indexAt = sparse.indices.byteOffset || 0;
+      const valueAt = sparse.values.byteOffset || 0;
+      if (indexAt + count * indexSize > indexView.byteLength || valueAt + 4 * count > valueView.byteLength) {
+        fail('a weights animation\'s sparse accessor is larger than its bufferViews');
+      }
+      const indices = new DataView(indexView, indexAt);
+      const values = new DataView(valueView, valueAt);
+      for (let i = 0; i < count; ++i) {
+        const element = indexSize === 1 ? indices.getUint8(i) : indexSize === 2 ? indices.getUint16(2 * i, true) : indices.getUint32(4 * i, true);
+        if (element >= output.count) fail(`a weights animation's sparse index ${element} is out of range`);
+        if (!hot(element, values.getFloat32(4 * i, true))) return null;
+      }
+    } else {
+      const weights = (await this.parser.getDependency('accessor', sampler.output)).array;
+      for (let i = 0; i < weights.length; ++i) if (!hot(i, weights[i])) return null;
+    }
+    return { times, frames };
+  }
+
   loadMesh(meshIndex) {
-    const meshDef = this.parser.json.meshes[meshIndex];
+    const json = this.parser.json;
+    const meshDef = json.meshes[meshIndex];
     const compressed = meshDef.primitives.some((p) => p.extensions && p.extensions[EXTENSION_NAME]);
     if (!compressed) return null;  // GLTFLoader's own loadMesh
-    return this.parser.loadMesh(meshIndex).then(async (object) => {
-      const meshes = object.isGroup ? object.children : [object];
-      const jobs = [];
-      for (const mesh of meshes) {
-        const a = this.parser.associations.get(mesh);
-        if (!a || a.meshes !== meshIndex || a.primitives === undefined) continue;
-        const primitive = meshDef.primitives[a.primitives];
-        if (!primitive.extensions || !primitive.extensions[EXTENSION_NAME]) continue;
-        jobs.push(this.decodePrimitive(meshIndex, a.primitives, primitive, mesh.geometry));
+    return this.meshMode(meshIndex).then((mode) => {
+      // Streaming: GLTFLoader builds the mesh without the morph targets (it would allocate F
+      // zero targets), so that it reads a copy of the mesh without them.
+      let loading;
+      if (mode === 'streaming') {
+        json.meshes[meshIndex] = { ...meshDef, primitives: meshDef.primitives.map(({ targets, ...p }) => p) };
+        try {
+          loading = this.parser.loadMesh(meshIndex);
+        } finally {
+          json.meshes[meshIndex] = meshDef;
+        }
+      } else {
+        loading = this.parser.loadMesh(meshIndex);
       }
-      await Promise.all(jobs);
-      return object;
+      return loading.then(async (object) => {
+        const meshes = object.isGroup ? object.children : [object];
+        const jobs = [];
+        for (const mesh of meshes) {
+          const a = this.parser.associations.get(mesh);
+          if (!a || a.meshes !== meshIndex || a.primitives === undefined) continue;
+          const primitive = meshDef.primitives[a.primitives];
+          if (!primitive.extensions || !primitive.extensions[EXTENSION_NAME]) continue;
+          jobs.push(this.decodePrimitive(meshIndex, a.primitives, primitive, mesh, mode));
+        }
+        await Promise.all(jobs);
+        return object;
+      });
     });
   }
 
-  // Checks the primitive against the spec's Conformance section, decodes it and fills the geometry.
-  async decodePrimitive(meshIndex, primitiveIndex, primitive, geometry) {
+  // The clip of an animation that has weights channels on streamed meshes: GLTFLoader's clip of
+  // the other channels, plus a discrete track per streamed mesh on its `strataFrame` (the frame
+  // index at each keyframe time).
+  loadAnimation(animationIndex) {
+    const json = this.parser.json;
+    const animationDef = json.animations[animationIndex];
+    const meshesOf = (channel) => {
+      const node = channel.target && json.nodes && json.nodes[channel.target.node];
+      return node && channel.target.path === 'weights' && Number.isInteger(node.mesh) &&
+        json.meshes[node.mesh].primitives.some((p) => p.extensions && p.extensions[EXTENSION_NAME]) ? node.mesh : undefined;
+    };
+    const candidates = (animationDef.channels || []).filter((c) => meshesOf(c) !== undefined);
+    if (candidates.length === 0) return null;  // GLTFLoader's own loadAnimation
+    return Promise.all(candidates.map((c) => this.meshMode(meshesOf(c)))).then(async (modes) => {
+      const streamed = candidates.filter((c, i) => modes[i] === 'streaming');
+      let clip;
+      json.animations[animationIndex] = { ...animationDef, channels: animationDef.channels.filter((c) => !streamed.includes(c)) };
+      try {
+        clip = this.parser.loadAnimation(animationIndex);
+      } finally {
+        json.animations[animationIndex] = animationDef;
+      }
+      clip = await clip;
+      for (const channel of streamed) {
+        const meshIndex = meshesOf(channel);
+        const keys = await this.frameKeys(animationDef.samplers[channel.sampler], streamedTargetCount(json, meshIndex));
+        const node = await this.parser.getDependency('node', channel.target.node);
+        const interpolation = animationDef.samplers[channel.sampler].interpolation === 'LINEAR' ? InterpolateLinear : InterpolateDiscrete;
+        const objects = node.isGroup ? [node, ...node.children] : [node];
+        for (const o of objects) {
+          if (!o.strataStream) continue;
+          clip.tracks.push(new NumberKeyframeTrack(`${o.name ? o.name : o.uuid}.strataFrame`, keys.times, keys.frames, interpolation));
+        }
+      }
+      clip.resetDuration();
+      return clip;
+    });
+  }
+
+  // Checks the primitive against the spec's Conformance section, decodes it and fills the geometry
+  // (mode 'morph': POSITION = frame 0 and a morph target per frame; 'streaming': a StrataStream
+  // that rewrites POSITION, see strata-stream.js).
+  async decodePrimitive(meshIndex, primitiveIndex, primitive, mesh, mode) {
+    const geometry = mesh.geometry;
     const json = this.parser.json;
     const ext = primitive.extensions[EXTENSION_NAME];
     const where = `mesh ${meshIndex} primitive ${primitiveIndex}`;
@@ -199,7 +390,6 @@ export class StrataPlugin {
     if (!targets.every((t) => t.POSITION !== undefined)) fail(`${where}: a morph target has no POSITION`);
 
     const position = geometry.attributes.position;
-    const morph = geometry.morphAttributes.position || [];
     if (!position || position.count !== vertexCount || position.itemSize !== 3) fail(`${where}: bad POSITION attribute`);
     for (const name in geometry.attributes) {
       if (geometry.attributes[name].count !== vertexCount) {
@@ -207,6 +397,12 @@ export class StrataPlugin {
       }
     }
     if (!geometry.index) fail(`${where}: the Draco mesh has no triangles`);
+    if (ext.normals !== undefined && ext.normals !== 'stored' && ext.normals !== 'regenerated') {
+      fail(`${where}: normals must be "stored" or "regenerated"`);
+    }
+    if (ext.normals !== 'stored' && geometry.attributes.normal && targets.some((t) => t.NORMAL !== undefined)) {
+      fail(`${where}: a morph target has NORMAL, but normals is not "stored"`);
+    }
 
     // The header, then only the layers to decode: a client never needs the finer bufferViews.
     const header = await this.parser.getDependency('bufferView', ext.header);
@@ -255,29 +451,55 @@ export class StrataPlugin {
       indices[i] = weld ? weld.pointOfVertex[v] : v;
     }
     const streamVertices = weld ? pointCount : vertexCount;
-    const inWorker = this.options.worker === true ||
-      (this.options.worker === 'auto' && typeof Worker !== 'undefined' && vertexCount * (targets.length + 1) >= this.options.workerThreshold);
-    const t0 = performance.now();
     const job = { indices, vertexCount: streamVertices, stream, maxLayer };
-    const result = inWorker ? await decodeInWorker(job) : await decodeHere(job);
-    const decodeMs = performance.now() - t0;
+    const p = { meshIndex, primitiveIndex, where, ext, targets, vertexCount, weld, vertexIndices, job, layerCount, maxLayer };
+    const t0 = performance.now();
+    const filled = mode === 'streaming' ? await this.streamPrimitive(p, mesh) : await this.fillMorphTargets(p, geometry);
+    geometry.userData.strata = { frames: filled.info.frameCount, maxLayer, layerCount, mode };
 
-    // The header against the JSON: sizes of every bufferView, the informative copies, the targets.
-    const info = result.info;
+    const info = filled.info;
+    const stats = {
+      mesh: meshIndex, primitive: primitiveIndex, vertexCount, frameCount: info.frameCount, layerCount, maxLayer,
+      layerBytes: info.layers.map((l) => l.bytes), layerVertices: info.layers.map((l) => l.vertices),
+      headerBytes: headerBytes.length, decodeMs: performance.now() - t0, wasmDecodeMs: filled.wasmMs, inWorker: filled.inWorker,
+      mode, keyframeInterval: info.keyframeInterval,
+    };
+    if (weld) stats.pointCount = pointCount;
+    if (filled.frames) stats.frames = filled.frames;
+    if (filled.stream) stats.stream = filled.stream;
+    this.stats.push(stats);
+    if (this.options.onStats) this.options.onStats(stats);
+  }
+
+  // The header against the JSON: the informative copies, and the targets against the frames.
+  checkInfo(p, info) {
+    const { ext, where, targets } = p;
     for (const [key, value] of [['vertexCount', info.vertexCount], ['frameCount', info.frameCount], ['layerCount', info.layerCount],
       ['groupSize', info.groupSize], ['keyframeInterval', info.keyframeInterval]]) {
       if (ext[key] !== undefined && ext[key] !== value) fail(`${where}: ${key} ${ext[key]} differs from the header's ${value}`);
     }
     if (ext.step !== undefined && ext.step !== info.step) fail(`${where}: step ${ext.step} differs from the header's ${info.step}`);
-    if (targets.length !== info.frameCount - 1 || morph.length !== targets.length) {
-      fail(`${where}: ${targets.length} morph targets for ${info.frameCount} frames (want frames - 1)`);
-    }
+    if (targets.length !== info.frameCount - 1) fail(`${where}: ${targets.length} morph targets for ${info.frameCount} frames (want frames - 1)`);
+  }
+
+  // Morph-target mode: the whole stream decoded at once; POSITION = frame 0, target k-1 = frame k
+  // - frame 0.
+  async fillMorphTargets(p, geometry) {
+    const { where, weld, vertexCount, vertexIndices, targets, layerCount, maxLayer } = p;
+    const inWorker = this.options.worker === true ||
+      (this.options.worker === 'auto' && typeof Worker !== 'undefined' && vertexCount * (targets.length + 1) >= this.options.workerThreshold);
+    const result = inWorker ? await decodeInWorker(p.job) : await decodeHere(p.job);
+    const info = result.info;
+    this.checkInfo(p, info);
+    const position = geometry.attributes.position;
+    const morph = geometry.morphAttributes.position || [];
+    if (morph.length !== targets.length) fail(`${where}: ${morph.length} morph attributes for ${targets.length} targets`);
 
     // POSITION = frame 0, target k-1 = frame k - frame 0 (binary32: the double difference of two
     // floats rounds to the same float as a float subtraction would).
     // (Each glTF vertex reads its point's coordinates: pointAt[v] is where they start in a frame.)
     const frames = result.frames;
-    const n = streamVertices * 3;
+    const n = p.job.vertexCount * 3;
     const pointAt = new Uint32Array(vertexCount);
     for (let v = 0; v < vertexCount; ++v) pointAt[v] = 3 * (weld ? weld.pointOfVertex[v] : v);
     const base = frames.subarray(0, n);
@@ -297,11 +519,7 @@ export class StrataPlugin {
       if (weld) for (let i = 0; i < lod.length; ++i) lod[i] = weld.vertexOfPoint[lod[i]];
       geometry.setIndex(new BufferAttribute(lod, 1));
     }
-    if (ext.normals !== undefined && ext.normals !== 'stored' && ext.normals !== 'regenerated') {
-      fail(`${where}: normals must be "stored" or "regenerated"`);
-    }
-    if (ext.normals !== 'stored' && geometry.attributes.normal) {
-      if (targets.some((t) => t.NORMAL !== undefined)) fail(`${where}: a morph target has NORMAL, but normals is not "stored"`);
+    if (p.ext.normals !== 'stored' && geometry.attributes.normal) {
       // Regenerated over the glTF vertices and triangles, as strata decode does.
       const triangles = maxLayer < layerCount ? result.lodIndices : vertexIndices;
       let vertexFrames = frames;
@@ -316,91 +534,88 @@ export class StrataPlugin {
       const normals = regeneratedNormalTargets(vertexFrames, vertexCount, info.frameCount, triangles);
       geometry.morphAttributes.normal = normals.map((a) => new BufferAttribute(a, 3));
     }
-    geometry.userData.strata = { frames: info.frameCount, maxLayer, layerCount };
+    return { info, wasmMs: result.wasmMs, inWorker, frames: this.options.keepFrames ? frames : null };
+  }
 
-    const stats = {
-      mesh: meshIndex, primitive: primitiveIndex, vertexCount, frameCount: info.frameCount, layerCount, maxLayer,
-      layerBytes: info.layers.map((l) => l.bytes), layerVertices: info.layers.map((l) => l.vertices),
-      headerBytes: headerBytes.length, decodeMs, wasmDecodeMs: result.wasmMs, inWorker,
-    };
-    if (weld) stats.pointCount = pointCount;
-    if (this.options.keepFrames) stats.frames = frames;
-    this.stats.push(stats);
-    if (this.options.onStats) this.options.onStats(stats);
+  // Streaming mode: a worker decodes ahead of the playhead into a ring of streamDepth frames; the
+  // mesh's `strataFrame` (animated by the clip, see loadAnimation) picks the frame POSITION shows.
+  async streamPrimitive(p, mesh) {
+    const { where, weld, vertexCount, vertexIndices, targets, ext } = p;
+    const geometry = mesh.geometry;
+    const t0 = performance.now();
+    // NORMAL as a float attribute that the frame's normal target is added to: the file's stored
+    // targets (as GLTFLoader loads them), or targets the worker regenerates.
+    let normal = null, normalBase = null, storedNormals = null;
+    const regenerate = geometry.attributes.normal !== undefined && ext.normals !== 'stored';
+    const stored = geometry.attributes.normal !== undefined && ext.normals === 'stored' && targets.some((t) => t.NORMAL !== undefined);
+    if (regenerate || stored) {
+      const source = geometry.attributes.normal;
+      normalBase = new Float32Array(vertexCount * 3);
+      for (let v = 0; v < vertexCount; ++v) {
+        normalBase[3 * v] = source.getX(v);
+        normalBase[3 * v + 1] = source.getY(v);
+        normalBase[3 * v + 2] = source.getZ(v);
+      }
+      normal = new BufferAttribute(normalBase.slice(), 3);
+      geometry.setAttribute('normal', normal);
+      if (stored) {
+        storedNormals = await Promise.all(targets.map((t) => {
+          if (t.NORMAL === undefined) fail(`${where}: with stored normals every morph target needs NORMAL`);
+          return this.parser.getDependency('accessor', t.NORMAL);
+        }));
+      }
+    }
+    const position = new BufferAttribute(new Float32Array(vertexCount * 3), 3);
+    position.setUsage(DynamicDrawUsage);
+    geometry.setAttribute('position', position);
+    if (normal) normal.setUsage(DynamicDrawUsage);
+    const { stream, lodIndices } = await openStream({
+      job: p.job, pointOfVertex: weld ? weld.pointOfVertex : null, vertexOfPoint: weld ? weld.vertexOfPoint : null,
+      vertexIndices: Uint32Array.from(vertexIndices), vertexCount, regenerateNormals: regenerate,
+      depth: this.options.streamDepth,
+    }, { position, normal, normalBase, storedNormals });
+    try {
+      this.checkInfo(p, stream.info);
+      if (storedNormals && storedNormals.some((a) => a.count !== vertexCount || a.itemSize !== 3)) fail(`${where}: a NORMAL target has the wrong size`);
+    } catch (e) {
+      stream.dispose();
+      throw e;
+    }
+    if (lodIndices) geometry.setIndex(new BufferAttribute(lodIndices, 1));
+    // Bounds of the whole animation from the accessors' min/max (as GLTFLoader bounds morph
+    // targets), so that frustum culling and framing cover every frame.
+    geometry.boundingBox = animationBox(this.parser.json, positionAccessorOf(this.parser.json, p), targets);
+    geometry.boundingSphere = geometry.boundingBox.getBoundingSphere(new Sphere());
+    mesh.strataStream = stream;
+    Object.defineProperty(mesh, 'strataFrame', { get: () => stream.frame, set: (k) => { stream.frame = k; }, configurable: true });
+    stream.frame = 0;
+    await stream.firstFrame;
+    return { info: stream.info, wasmMs: performance.now() - t0, inWorker: true, stream };
   }
 }
 
-// For each vertex the smallest vertex index with exactly the same frame-0 position
-// (lib/container/normals.cpp, position_groups).
-function positionGroups(p, vertexCount) {
-  const order = Array.from({ length: vertexCount }, (_, i) => i);
-  order.sort((a, b) => {
-    for (let k = 0; k < 3; ++k) {
-      const x = p[a * 3 + k], y = p[b * 3 + k];
-      if (x !== y) return x < y ? -1 : 1;
-    }
-    return a - b;
-  });
-  const groups = new Uint32Array(vertexCount);
-  for (let i = 0; i < order.length;) {
-    let j = i;
-    const r = order[i] * 3;
-    while (j < order.length) {
-      const q = order[j] * 3;
-      if (p[q] !== p[r] || p[q + 1] !== p[r + 1] || p[q + 2] !== p[r + 2]) break;
-      groups[order[j]] = order[i];
-      ++j;
-    }
-    i = j;
-  }
-  return groups;
+// The morph target count of a mesh's (first) compressed primitive: its weights have one per target.
+function streamedTargetCount(json, meshIndex) {
+  return (json.meshes[meshIndex].primitives.find((p) => p.extensions && p.extensions[EXTENSION_NAME]).targets || []).length;
 }
 
-// Area-weighted vertex normals of one frame, summed in doubles per position group in triangle
-// order and rounded to float as lib/container/normals.cpp does (vertex_normals).
-function vertexNormals(p, vertexCount, indices, groups, out) {
-  const sum = new Float64Array(vertexCount * 3);
-  for (let t = 0; t + 2 < indices.length; t += 3) {
-    const a = indices[t] * 3, b = indices[t + 1] * 3, c = indices[t + 2] * 3;
-    const u0 = p[b] - p[a], u1 = p[b + 1] - p[a + 1], u2 = p[b + 2] - p[a + 2];
-    const w0 = p[c] - p[a], w1 = p[c + 1] - p[a + 1], w2 = p[c + 2] - p[a + 2];
-    const n0 = u1 * w2 - u2 * w1, n1 = u2 * w0 - u0 * w2, n2 = u0 * w1 - u1 * w0;
-    for (let k = 0; k < 3; ++k) {
-      const g = groups[indices[t + k]] * 3;
-      sum[g] += n0;
-      sum[g + 1] += n1;
-      sum[g + 2] += n2;
-    }
-  }
-  for (let v = 0; v < vertexCount; ++v) {
-    const g = groups[v] * 3;
-    const len = Math.sqrt(sum[g] * sum[g] + sum[g + 1] * sum[g + 1] + sum[g + 2] * sum[g + 2]);
-    if (len > 0) {
-      out[v * 3] = sum[g] / len;
-      out[v * 3 + 1] = sum[g + 1] / len;
-      out[v * 3 + 2] = sum[g + 2] / len;
-    } else {
-      out[v * 3] = 0;
-      out[v * 3 + 1] = 0;
-      out[v * 3 + 2] = 1;
-    }
-  }
+function positionAccessorOf(json, p) {
+  return json.accessors[json.meshes[p.meshIndex].primitives[p.primitiveIndex].attributes.POSITION];
 }
 
-// The regenerated NORMAL targets (spec: "Normals and tangents"): n_k - n_0 for frames 1..F-1.
-export function regeneratedNormalTargets(frames, vertexCount, frameCount, indices) {
-  const n = vertexCount * 3;
-  const groups = positionGroups(frames.subarray(0, n), vertexCount);
-  const n0 = new Float32Array(n);
-  vertexNormals(frames.subarray(0, n), vertexCount, indices, groups, n0);
-  const targets = [];
-  for (let k = 1; k < frameCount; ++k) {
-    const nk = new Float32Array(n);
-    vertexNormals(frames.subarray(k * n, (k + 1) * n), vertexCount, indices, groups, nk);
-    for (let i = 0; i < n; ++i) nk[i] -= n0[i];  // float32 result of a float32 subtraction
-    targets.push(nk);
+// The box of every frame from the accessors: frame k lies in POSITION's box moved by target k-1's
+// min/max (a target is a displacement), so the union of those boxes holds them all.
+function animationBox(json, position, targets) {
+  const min = new Vector3().fromArray(position.min || [0, 0, 0]);
+  const max = new Vector3().fromArray(position.max || [0, 0, 0]);
+  const box = new Box3(min.clone(), max.clone());
+  for (const t of targets) {
+    const a = json.accessors[t.POSITION];
+    if (!a || !a.min || !a.max) continue;
+    box.expandByPoint(new Vector3().fromArray(a.min).add(min));
+    box.expandByPoint(new Vector3().fromArray(a.max).add(max));
   }
-  return targets;
+  return box;
 }
 
 function decodeHere(job) {

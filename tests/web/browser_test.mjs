@@ -107,12 +107,45 @@ async function checkGeometry(page, label, reference, vertexCount, frameCount, at
   }
 }
 
-// The mixer advances: the frame shown changes over 0.6 s of playing.
+// The mixer advances: the frame shown changes while playing. Polled (every 20 ms, up to 10 s)
+// rather than sampled twice: two samples a fixed time apart can land on the same frame of a short
+// looping clip (17 frames loop in 0.53 s), more so when a loaded machine stretches the wait.
 async function checkAdvances(page, label) {
-  const first = await page.evaluate(() => window.strataViewer.frame());
-  await page.waitForTimeout(600);
-  const later = await page.evaluate(() => window.strataViewer.frame());
-  check(later !== first, `${label}: the animation advances (frame ${first} -> ${later})`);
+  const r = await page.evaluate(async () => {
+    const first = window.strataViewer.frame();
+    const t0 = performance.now();
+    while (performance.now() - t0 < 10000) {
+      await new Promise((resolve) => setTimeout(resolve, 20));
+      const now = window.strataViewer.frame();
+      if (now !== first) return { first, later: now, ms: performance.now() - t0 };
+    }
+    return { first, later: first, ms: performance.now() - t0 };
+  });
+  check(r.later !== r.first, `${label}: the animation advances (frame ${r.first} -> ${r.later} after ${r.ms.toFixed(0)} ms)`);
+}
+
+// Streaming mode: frames reached through the mixer (seekFrame moves the clip's time) in an order
+// that seeks back and forth; POSITION shows frame k exactly as decoded natively: frame 0 equal to
+// strata decode's POSITION, and frame k - frame 0 (float32) equal to its target k-1 (how both
+// sides make targets). NORMAL (reference `normals`) is the file's NORMAL plus the frame's target,
+// in float32, as the GPU adds a morph target of weight 1.
+async function checkStreamedFrames(page, label, reference, vertexCount, frameCount, normals = null) {
+  const n = vertexCount * 3;
+  const frames = sampleFrames(frameCount);
+  const order = [frames[frames.length >> 1], 0, ...frames.slice().reverse(), frames[frames.length >> 1]];
+  let frame0 = null;
+  for (const k of order) {
+    const got = await page.evaluate((f) => window.strataViewer.seekFrame(f), k);
+    if (k === 0) frame0 = got.positions;
+    if (frame0 === null) continue;
+    const delta = k === 0 ? got.positions : got.positions.map((x, i) => Math.fround(x - frame0[i]));
+    check(sameBits(delta, reference, k, n), `${label}: streamed frame ${k} equals the native strata decode output (${n} floats)`);
+    if (normals) {
+      const expected = new Float32Array(n);
+      for (let i = 0; i < n; ++i) expected[i] = k === 0 ? normals[i] : Math.fround(normals[i] + normals[k * n + i]);
+      check(sameBits(got.normals, expected, 0, n), `${label}: streamed NORMAL of frame ${k} is the file's NORMAL + target ${k - 1}`);
+    }
+  }
 }
 
 // A screenshot of the canvas (panel hidden) decoded by the browser's own PNG decoder: it must not
@@ -260,6 +293,18 @@ try {
       if (worker === '0') await checkFramesInView(page, label, g.frameCount);
       await checkAdvances(page, label);
       if (worker === '0') await checkScreenshot(page, label, null);
+    }
+    // Streaming mode, forced on a small file: the same frames, through the mixer.
+    {
+      const label = `${g.name} (streaming)`;
+      const summary = await openViewer(page, base, `url=/data/${g.name}&streaming=1`);
+      const modes = await page.evaluate(() => ({ mode: window.strataViewer.mode, panel: document.getElementById('stats').textContent }));
+      check(summary.primitives[0].mode === 'streaming' && modes.mode === 'streaming' && /streaming: one POSITION/.test(modes.panel),
+            `${label}: the viewer streams and says so`);
+      await checkAdvances(page, label);
+      await checkStreamedFrames(page, label, reference, g.vertexCount, g.frameCount, g.normals ? floatsOf(path.join(dir, g.normals)) : null);
+      await page.evaluate(() => window.strataViewer.play(true));
+      await checkScreenshot(page, label, null);
     }
     // A coarse preview: layer 1 only, on its own connectivity.
     const summary = await openViewer(page, base, `url=/data/${g.name}&maxLayer=1`);

@@ -7,6 +7,8 @@
 //   clip=NAME|INDEX       the animation to play first (the panel's picker switches; default: the first)
 //   maxLayer=l            decode layers 1..l only (coarse preview); 0 = all
 //   worker=auto|1|0       decode in a Web Worker (auto: for large primitives)
+//   streaming=auto|1|0    play from one POSITION attribute decoded ahead by a worker instead of a
+//                         morph target per frame (auto: large files; the panel shows the mode)
 //   stream=S&indices=I&vertices=V   a raw strata stream S over the u32 triangle list I (V vertices):
 //                         the decoder without the container (debugging, and the browser test)
 //
@@ -18,6 +20,10 @@
 //   else morph target k-1), clips (names), playClip(i), playing() (names of the running actions),
 //   normalArray(k) (geometryArray for NORMAL),
 //   viewBox (the world box the camera frames), and the three.js objects.
+//   Streaming: mode ('morph' or 'streaming'), stream (the first streamed primitive's StrataStream),
+//   seekFrame(k) (pauses, moves the clip to frame k's time through the mixer, resolves when the
+//   mesh shows it: { frame, positions, normals }), play(on), playback() ({ renders, onTime: renders
+//   that showed the frame the clip asked for, stream: its stats }).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
@@ -51,6 +57,10 @@ const timer = new THREE.Timer();
 
 const state = {
   ready: null, summary: null, error: null, root: null, mixer: null, morphMesh: null, frames: null, vertexCount: 0,
+  mode: null, stream: null, streamMesh: null,
+  seekFrame: (k) => seekFrame(k),
+  play: (on) => { playBox.checked = on; },
+  playback: () => ({ renders, onTime, stream: state.stream ? state.stream.stats() : null }),
   frame: () => currentFrame(),
   framePositions: (k) => framePositions(k),
   geometryArray: (k) => geometryArray(k),
@@ -67,8 +77,10 @@ function showError(e) {
   console.error(e);
 }
 
-// The frame on screen: the morph target with weight 1 (+1), or 0 when all weights are 0.
+// The frame on screen: the streamed frame, or the morph target with weight 1 (+1), or 0 when all
+// weights are 0.
 function currentFrame() {
+  if (state.stream) return Math.max(state.stream.shownFrame, 0);
   const m = state.morphMesh;
   if (!m || !m.morphTargetInfluences) return 0;
   let best = -1;
@@ -80,6 +92,27 @@ function currentFrame() {
     }
   });
   return best + 1;
+}
+
+// Streaming: the clip's time of frame k (its strataFrame track), the mixer moved there, and the
+// mesh's attributes once it shows the frame.
+async function seekFrame(k) {
+  const s = state.stream;
+  if (!s) throw new Error('seekFrame: no streamed mesh');
+  playBox.checked = false;
+  const action = clipActions.find((a) => a.isRunning()) || clipActions[0];
+  const track = action && action.getClip().tracks.find((t) => t.name.endsWith('.strataFrame'));
+  if (!track) throw new Error('seekFrame: the clip has no strataFrame track');
+  const key = Array.prototype.indexOf.call(track.values, k);
+  if (key < 0) throw new Error(`seekFrame: no keyframe shows frame ${k}`);
+  action.time = track.times[key];
+  state.mixer.update(0);
+  while (s.shownFrame !== k) {
+    if (s.error) throw s.error;
+    await new Promise((resolve) => setTimeout(resolve, 5));
+  }
+  const g = state.streamMesh.geometry;
+  return { frame: k, positions: Array.from(g.attributes.position.array), normals: g.attributes.normal ? Array.from(g.attributes.normal.array) : null };
 }
 
 function framePositions(k) {
@@ -118,8 +151,10 @@ function row(name, value) {
 }
 
 let frameCell = null;
+let streamCell = null;
 function showSummary(s) {
   statsTable.textContent = '';
+  streamCell = null;
   row('file', `${s.name} (${(s.fileBytes / 1024).toFixed(1)} KiB)`);
   frameCell = row('frame', '0');
   for (const p of s.primitives) {
@@ -128,7 +163,14 @@ function showSummary(s) {
     row('bytes per layer', p.layerBytes.map((b, i) => `${i + 1}: ${b}`).join(', ') + ` (header ${p.headerBytes})`);
     row('decode time', `${p.decodeMs.toFixed(1)} ms${p.inWorker ? ' (worker)' : ''}, wasm ${p.wasmDecodeMs.toFixed(1)} ms`);
     const decoded = p.layerVertices.slice(0, p.maxLayer).reduce((a, b) => a + b, 0) * p.frameCount;
-    row('vertex-frames/s', `${(decoded / p.wasmDecodeMs / 1e3).toFixed(2)} M (wasm), ${(decoded / p.decodeMs / 1e3).toFixed(2)} M (total)`);
+    if (p.mode === 'streaming') {
+      row('playback', `streaming: one POSITION attribute, ${p.streamDepth} frames decoded ahead in a worker` +
+          (p.keyframeInterval ? `, key frame every ${p.keyframeInterval}` : ', no key frames (a seek decodes from frame 0)'));
+      if (!streamCell) streamCell = row('stream', '');
+    } else {
+      row('playback', `morph targets: ${p.frameCount - 1} targets in memory`);
+      row('vertex-frames/s', `${(decoded / p.wasmDecodeMs / 1e3).toFixed(2)} M (wasm), ${(decoded / p.decodeMs / 1e3).toFixed(2)} M (total)`);
+    }
   }
   if (s.primitives.length === 0) row('note', 'no STRATA_morph_compression primitive in this file');
   row('load time', `${s.loadMs.toFixed(1)} ms`);
@@ -160,7 +202,9 @@ function frameObject(object) {
     const g = o.geometry;
     const base = g.attributes.position.array;
     const parts = [boxOf(base, null)];
-    if (o === state.morphMesh && state.frames) {
+    if (o.strataStream) {
+      parts[0] = g.boundingBox.clone();  // every frame's box, from the file's accessors
+    } else if (o === state.morphMesh && state.frames) {
       parts.push(boxOf(state.frames, null));
     } else {
       for (const t of g.morphAttributes.position || []) parts.push(boxOf(t.array, g.morphTargetsRelative ? base : null));
@@ -191,6 +235,7 @@ function prepareMaterials(object) {
       }
     }
     if (o.morphTargetInfluences && !state.morphMesh) state.morphMesh = o;
+    if (o.strataStream && !state.streamMesh) state.streamMesh = o;
   });
 }
 
@@ -210,12 +255,19 @@ function playingClips() {
 }
 
 function setRoot(object, animations) {
-  if (state.root) scene.remove(state.root);
+  if (state.root) {
+    scene.remove(state.root);
+    state.root.traverse((o) => { if (o.strataStream) o.strataStream.dispose(); });
+  }
   state.root = object;
   state.morphMesh = null;
+  state.streamMesh = null;
   scene.add(object);
   prepareMaterials(object);
   if (!state.morphMesh) state.frames = null;
+  state.stream = state.streamMesh ? state.streamMesh.strataStream : null;
+  state.mode = state.stream ? 'streaming' : state.morphMesh ? 'morph' : null;
+  if (state.stream) state.stream.onError = showError;
   frameObject(object);
   state.mixer = new THREE.AnimationMixer(object);
   clipActions = animations.map((clip) => state.mixer.clipAction(clip));
@@ -275,6 +327,7 @@ async function loadGlb(buffer, name, base = '', files = null) {
   if (problem) throw new Error(problem);
   const maxLayer = Number(maxLayerInput.value) || 0;
   const worker = params.get('worker') === '1' ? true : params.get('worker') === '0' ? false : 'auto';
+  const streaming = params.get('streaming') === '1' ? true : params.get('streaming') === '0' ? false : 'auto';
   const manager = new THREE.LoadingManager();
   const blobs = [];
   if (files) {
@@ -291,7 +344,7 @@ async function loadGlb(buffer, name, base = '', files = null) {
   loader.setDRACOLoader(draco);
   loader.setMeshoptDecoder(MeshoptDecoder);  // strata encode compresses keyframes and skins this way
   let plugin = null;
-  loader.register((parser) => (plugin = new StrataPlugin(parser, { maxLayer, worker, keepFrames: true })));
+  loader.register((parser) => (plugin = new StrataPlugin(parser, { maxLayer, worker, streaming, keepFrames: true })));
   let gltf;
   try {
     gltf = await loader.parseAsync(buffer, base);
@@ -307,7 +360,7 @@ async function loadGlb(buffer, name, base = '', files = null) {
   setRoot(gltf.scene, gltf.animations);
   return {
     name, fileBytes: buffer.byteLength, loadMs: performance.now() - t0, animations: gltf.animations.length,
-    primitives: plugin.stats.map(({ frames, ...rest }) => rest),
+    primitives: plugin.stats.map(({ frames, stream, ...rest }) => ({ ...rest, streamDepth: stream ? stream.depth : undefined })),
   };
 }
 
@@ -427,11 +480,23 @@ window.addEventListener('resize', () => {
   renderer.setSize(window.innerWidth, window.innerHeight);
 });
 
+// Renders, and those whose streamed mesh showed the frame the clip asked for (playback()).
+let renders = 0;
+let onTime = 0;
 renderer.setAnimationLoop((time) => {
   timer.update(time);
   const dt = timer.getDelta();
   if (state.mixer && playBox.checked) state.mixer.update(dt);
   if (frameCell) frameCell.textContent = String(currentFrame());
+  ++renders;
+  if (state.stream) {
+    const st = state.stream.stats();
+    if (st.shown === st.frame) ++onTime;
+    if (streamCell && renders % 15 === 0) {
+      streamCell.textContent = `frame ${st.shown} (asked ${st.frame}), ${st.ring} ready ahead, ${st.seeks} seeks, ` +
+        `decode ${st.meanDecodeMs.toFixed(1)} ms/frame, ${(st.heldBytes / 1048576).toFixed(1)} MB held`;
+    }
+  }
   controls.update();
   renderer.render(scene, camera);
 });
