@@ -11,77 +11,18 @@
 // For each selected case the viewer loads it, and the test checks that the decoded positions of a
 // few frames are the native bytes, that the animation advances, and that a screenshot is not
 // blank. Exit 0 = all passed, 1 = a check failed, 77 = chromium or playwright-core is missing.
-import { spawn } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { tmpdir } from 'node:os';
+import { existsSync, readFileSync } from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
+import {
+  check, checkAdvances, checkScreenshot, checkStreamedFrames, closeBrowser, failures, floatsOf, launchBrowser, openViewer,
+  sameBits, sampleFrames, startServer,
+} from './browser_common.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const repo = path.resolve(here, '../..');
 const dir = process.argv[2];
 const screenshotPath = process.argv[3];
-const CHROMIUM = '/usr/bin/chromium';
-
 if (!dir) {
   console.error('usage: node tests/web/browser_test.mjs DIR [SCREENSHOT.png]');
   process.exit(2);
-}
-if (!existsSync(CHROMIUM)) {
-  console.log(`SKIP: ${CHROMIUM} is not installed (scripts/setup.sh installs Debian's chromium)`);
-  process.exit(77);
-}
-let chromium;
-try {
-  chromium = createRequire(path.join(repo, 'package.json'))('playwright-core').chromium;
-} catch {
-  console.log('SKIP: playwright-core is not installed in node_modules (scripts/setup.sh runs npm ci)');
-  process.exit(77);
-}
-
-let failures = 0;
-function check(ok, message) {
-  console.log(`${ok ? 'ok  ' : 'FAIL'} ${message}`);
-  if (!ok) ++failures;
-}
-
-// The server, on a free port, with DIR under /data/.
-function startServer() {
-  const child = spawn(process.execPath, [path.join(repo, 'web/serve.mjs'), '--port', '0', '--mount', `/data=${dir}`],
-                      { stdio: ['ignore', 'pipe', 'inherit'] });
-  return new Promise((resolve, reject) => {
-    let out = '';
-    const timer = setTimeout(() => reject(new Error('serve.mjs did not start within 10 s')), 10000);
-    child.stdout.on('data', (chunk) => {
-      out += chunk;
-      const m = out.match(/serving (http:\/\/[^\s]+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve({ child, base: m[1] });
-      }
-    });
-    child.on('exit', (code) => reject(new Error(`serve.mjs exited with ${code}`)));
-  });
-}
-
-function floatsOf(file) {
-  const b = readFileSync(file);
-  return new Float32Array(b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength));
-}
-
-// The frames a check looks at: 0, 1, the middle and the last.
-function sampleFrames(frameCount) {
-  return [...new Set([0, 1, frameCount >> 1, frameCount - 1])].filter((k) => k < frameCount);
-}
-
-// Equal bits: the floats the page returned (an array or null) and frame k of a reference.
-function sameBits(got, reference, k, n) {
-  const a = new Uint32Array(Float32Array.from(got || []).buffer);
-  const b = new Uint32Array(reference.slice(k * n, (k + 1) * n).buffer);
-  let same = a.length === b.length;
-  for (let i = 0; same && i < a.length; ++i) same = a[i] === b[i];
-  return same;
 }
 
 // Frames 0, 1, the middle and the last: equal bits to the native frames.
@@ -107,95 +48,6 @@ async function checkGeometry(page, label, reference, vertexCount, frameCount, at
   }
 }
 
-// The mixer advances: the frame shown changes while playing. Polled (every 20 ms, up to 10 s)
-// rather than sampled twice: two samples a fixed time apart can land on the same frame of a short
-// looping clip (17 frames loop in 0.53 s), more so when a loaded machine stretches the wait.
-async function checkAdvances(page, label) {
-  const r = await page.evaluate(async () => {
-    const first = window.strataViewer.frame();
-    const t0 = performance.now();
-    while (performance.now() - t0 < 10000) {
-      await new Promise((resolve) => setTimeout(resolve, 20));
-      const now = window.strataViewer.frame();
-      if (now !== first) return { first, later: now, ms: performance.now() - t0 };
-    }
-    return { first, later: first, ms: performance.now() - t0 };
-  });
-  check(r.later !== r.first, `${label}: the animation advances (frame ${r.first} -> ${r.later} after ${r.ms.toFixed(0)} ms)`);
-}
-
-// Streaming mode: frames reached through the mixer (seekFrame moves the clip's time) in an order
-// that seeks back and forth; POSITION shows frame k exactly as decoded natively: frame 0 equal to
-// strata decode's POSITION, and frame k - frame 0 (float32) equal to its target k-1 (how both
-// sides make targets). NORMAL (reference `normals`) is the file's NORMAL plus the frame's target,
-// in float32, as the GPU adds a morph target of weight 1.
-async function checkStreamedFrames(page, label, reference, vertexCount, frameCount, normals = null) {
-  const n = vertexCount * 3;
-  const frames = sampleFrames(frameCount);
-  const order = [frames[frames.length >> 1], 0, ...frames.slice().reverse(), frames[frames.length >> 1]];
-  let frame0 = null;
-  for (const k of order) {
-    const got = await page.evaluate((f) => window.strataViewer.seekFrame(f), k);
-    if (k === 0) frame0 = got.positions;
-    if (frame0 === null) continue;
-    const delta = k === 0 ? got.positions : got.positions.map((x, i) => Math.fround(x - frame0[i]));
-    check(sameBits(delta, reference, k, n), `${label}: streamed frame ${k} equals the native strata decode output (${n} floats)`);
-    if (normals) {
-      const expected = new Float32Array(n);
-      for (let i = 0; i < n; ++i) expected[i] = k === 0 ? normals[i] : Math.fround(normals[i] + normals[k * n + i]);
-      check(sameBits(got.normals, expected, 0, n), `${label}: streamed NORMAL of frame ${k} is the file's NORMAL + target ${k - 1}`);
-    }
-  }
-}
-
-// A screenshot of the canvas (panel hidden) decoded by the browser's own PNG decoder: it must not
-// be one flat colour - the lit mesh covers part of it with several shades.
-async function checkScreenshot(page, label, file) {
-  await page.evaluate(() => { document.getElementById('panel').style.display = 'none'; });
-  const png = await page.screenshot({ type: 'png' });
-  await page.evaluate(() => { document.getElementById('panel').style.display = ''; });
-  if (file) writeFileSync(file, png);
-  const r = await page.evaluate(async (b64) => {
-    const img = new Image();
-    img.src = 'data:image/png;base64,' + b64;
-    await img.decode();
-    const c = document.createElement('canvas');
-    c.width = img.width;
-    c.height = img.height;
-    const g = c.getContext('2d');
-    g.drawImage(img, 0, 0);
-    const d = g.getImageData(0, 0, c.width, c.height).data;
-    const bg = [d[0], d[1], d[2]];
-    let differing = 0;
-    const shades = new Set();
-    for (let i = 0; i < d.length; i += 4) {
-      if (Math.abs(d[i] - bg[0]) + Math.abs(d[i + 1] - bg[1]) + Math.abs(d[i + 2] - bg[2]) > 24) {
-        ++differing;
-        shades.add((d[i] >> 3) << 10 | (d[i + 1] >> 3) << 5 | (d[i + 2] >> 3));
-      }
-    }
-    return { fraction: differing / (d.length / 4), shades: shades.size, width: c.width, height: c.height };
-  }, png.toString('base64'));
-  check(r.fraction > 0.002 && r.shades >= 8,
-        `${label}: screenshot ${r.width}x${r.height} not blank (${(100 * r.fraction).toFixed(1)}% mesh pixels, ${r.shades} shades)`);
-}
-
-async function openViewer(page, base, query) {
-  const errors = [];
-  page.removeAllListeners('pageerror');
-  page.on('pageerror', (e) => errors.push(e.message));
-  await page.goto(`${base}web/viewer/?${query}`, { waitUntil: 'load' });
-  const summary = await page.evaluate(async () => {
-    try {
-      return { ok: true, summary: await window.strataViewer.ready };
-    } catch (e) {
-      return { ok: false, error: String(e && e.message ? e.message : e) };
-    }
-  });
-  if (!summary.ok) throw new Error(`viewer failed: ${summary.error}`);
-  if (errors.length) throw new Error(`page errors: ${errors.join('; ')}`);
-  return summary.summary;
-}
 
 // Opens a file that must fail; returns the viewer's error message (null when it opened).
 async function openViewerError(page, base, query) {
@@ -249,20 +101,11 @@ const glbs = existsSync(glbPath) ? readFileSync(glbPath, 'utf8').trim().split('\
 const raw = manifest.filter((c) => c.error === null && c.maxLayer === 0 &&
                                    (c.name === 'sphere-hier8-auto-k7-rdo' || c.name === 'chicken'));
 
-const { child, base } = await startServer();
-const profile = mkdtempSync(path.join(tmpdir(), 'strata-chromium-'));
+const { child, base } = await startServer(dir);
 let context = null;
 try {
-  context = await chromium.launchPersistentContext(profile, {
-    executablePath: CHROMIUM,
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-           '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader'],
-    viewport: { width: 640, height: 480 },
-    timeout: 30000,
-  });
-  const page = context.pages()[0] || await context.newPage();
-  page.setDefaultTimeout(30000);
+  let page;
+  ({ context, page } = await launchBrowser());
   const shot = screenshotPath;
   for (const c of raw) {
     const frames = floatsOf(path.join(dir, c.name + '.f32'));
@@ -302,7 +145,11 @@ try {
       check(summary.primitives[0].mode === 'streaming' && modes.mode === 'streaming' && /streaming: one POSITION/.test(modes.panel),
             `${label}: the viewer streams and says so`);
       await checkAdvances(page, label);
-      await checkStreamedFrames(page, label, reference, g.vertexCount, g.frameCount, g.normals ? floatsOf(path.join(dir, g.normals)) : null);
+      const n = g.vertexCount * 3;
+      const frames = sampleFrames(g.frameCount);
+      const normals = g.normals ? floatsOf(path.join(dir, g.normals)) : null;
+      await checkStreamedFrames(page, label, [frames[frames.length >> 1], 0, ...frames.slice().reverse()],
+                                (k) => reference.subarray(k * n, (k + 1) * n), normals && ((k) => normals.subarray(k * n, (k + 1) * n)));
       await page.evaluate(() => window.strataViewer.play(true));
       await checkScreenshot(page, label, null);
     }
@@ -351,9 +198,8 @@ try {
   console.log(`FAIL ${e.stack || e}`);
   ++failures;
 } finally {
-  if (context) await context.close();
+  await closeBrowser(context);
   child.kill('SIGTERM');
-  rmSync(profile, { recursive: true, force: true });
 }
 console.log(`browser test: ${failures ? `${failures} check(s) failed` : 'all checks passed'}`);
 process.exit(failures ? 1 : 0);
