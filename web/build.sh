@@ -25,7 +25,7 @@ for module in common mesh layers entropy codec; do
   for f in "$root"/lib/$module/*.cpp; do srcs="$srcs $f"; done
 done
 
-exports="_strata_wasm_create,_strata_wasm_free,_strata_wasm_next,_strata_wasm_seek,_strata_wasm_frame,_strata_wasm_vertex_count,\
+exports="_strata_wasm_create,_strata_wasm_create_owning,_strata_wasm_free,_strata_wasm_next,_strata_wasm_seek,_strata_wasm_frame,_strata_wasm_vertex_count,\
 _strata_wasm_frame_count,_strata_wasm_layer_count,_strata_wasm_max_layer,_strata_wasm_group_size,\
 _strata_wasm_keyframe_interval,_strata_wasm_predictor,_strata_wasm_step,_strata_wasm_layer_vertex_count,\
 _strata_wasm_layer_bytes,_strata_wasm_layer_of_vertex,_strata_wasm_lod_index_count,_strata_wasm_lod_indices,\

@@ -56,16 +56,15 @@ class StrataModule {
     if (!(stream instanceof Uint8Array)) throw new StrataError('stream must be a Uint8Array');
     if (!Number.isInteger(vertexCount) || vertexCount <= 0) throw new StrataError(`bad vertex count ${vertexCount}`);
     const indexPtr = this.copyIn(indices);
-    let streamPtr = 0;
     try {
-      streamPtr = this.copyIn(stream);
-      const handle = this.wasm._strata_wasm_create(indexPtr, indices.length, vertexCount, streamPtr, stream.length,
-                                                   maxLayer >>> 0);
+      // The decoder takes the stream's block over (no second copy of a large stream in the heap).
+      const streamPtr = this.copyIn(stream);
+      const handle = this.wasm._strata_wasm_create_owning(indexPtr, indices.length, vertexCount, streamPtr, stream.length,
+                                                          maxLayer >>> 0);
       if (!handle) throw new StrataError(this.lastError());
       return new StrataDecoder(this, handle);
     } finally {
       this.wasm._strata_wasm_dealloc(indexPtr);
-      if (streamPtr) this.wasm._strata_wasm_dealloc(streamPtr);
     }
   }
 }

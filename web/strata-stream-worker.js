@@ -11,9 +11,9 @@
 //   { type: 'close' }
 // Messages out:
 //   { type: 'opened', info, lodIndices }    lodIndices over glTF vertices, null with all layers
-//   { type: 'frame', frame, epoch, slot, ms }   slot = { positions, normals } (ArrayBuffers, transferred):
-//       the glTF vertices' positions (V*3 floats), and with regenerateNormals the NORMAL target
-//       n_k - n_0; ms: the decoder's time for it (a seek included)
+//   { type: 'frame', frame, epoch, slot, ms, seeked }   slot = { positions, normals } (ArrayBuffers,
+//       transferred): the glTF vertices' positions (V*3 floats), and with regenerateNormals the
+//       NORMAL target n_k - n_0; ms: the worker's time for it, a seek included when `seeked`
 //   { type: 'error', message }
 //
 // The worker decodes sequentially as long as it has a free slot, one frame per task so that a
@@ -63,7 +63,8 @@ function pump() {
   if (!s || s.free.length === 0) return;
   const t0 = performance.now();
   if (s.next >= decoder.frameCount) s.next = 0;
-  if (s.decoderAt !== s.next) decoder.seek(s.next);
+  const seeked = s.decoderAt !== s.next;
+  if (seeked) decoder.seek(s.next);
   const r = decoder.next();
   const slot = s.free.pop();
   const positions = new Float32Array(slot.positions);
@@ -71,7 +72,7 @@ function pump() {
   if (s.normals) s.normals.target(positions, new Float32Array(slot.normals));
   s.decoderAt = r.frame + 1;
   s.next = r.frame + 1;
-  self.postMessage({ type: 'frame', frame: r.frame, epoch: s.epoch, slot, ms: performance.now() - t0 }, transferOf(slot));
+  self.postMessage({ type: 'frame', frame: r.frame, epoch: s.epoch, slot, ms: performance.now() - t0, seeked }, transferOf(slot));
   schedule();
 }
 

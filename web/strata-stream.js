@@ -33,6 +33,7 @@ export class StrataStream {
     this.wanted = 0;
     this.shown = -1;
     this.seekStart = null;  // performance.now() of the seek being waited for
+    // decoded / decodeMs: frames the worker decoded in sequence (no seek before them) and their time.
     this.counts = { presented: 0, seeks: 0, decoded: 0, decodeMs: 0, maxDecodeMs: 0, dropped: 0 };
     this.seekMs = [];  // per seek: from the request to the frame on show
     this.error = null;
@@ -124,9 +125,11 @@ export class StrataStream {
       return;
     }
     if (m.type !== 'frame') return;
-    this.counts.decoded += 1;
-    this.counts.decodeMs += m.ms;
-    this.counts.maxDecodeMs = Math.max(this.counts.maxDecodeMs, m.ms);
+    if (!m.seeked) {
+      this.counts.decoded += 1;
+      this.counts.decodeMs += m.ms;
+      this.counts.maxDecodeMs = Math.max(this.counts.maxDecodeMs, m.ms);
+    }
     if (m.epoch !== this.epoch) {
       this.counts.dropped += 1;
       this.giveBack([m.slot]);
@@ -199,6 +202,6 @@ export function openStream(open, attributes) {
       worker.terminate();
       reject(new Error(`STRATA_morph_compression: stream worker failed: ${event.message || 'unknown error'}`));
     };
-    worker.postMessage({ type: 'open', ...open });
+    worker.postMessage({ type: 'open', ...open }, [open.job.stream.buffer]);  // the stream moves to the worker
   });
 }

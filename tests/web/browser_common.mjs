@@ -167,14 +167,14 @@ export async function openViewer(page, base, query) {
 
 // A headless chromium (software WebGL) with a fresh profile; `args`: more command-line switches.
 let profile = null;
-export async function launchBrowser(args = []) {
+export async function launchBrowser(args = [], viewport = { width: 640, height: 480 }) {
   profile = mkdtempSync(path.join(tmpdir(), 'strata-chromium-'));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: CHROMIUM,
     headless: true,
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
            '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader', ...args],
-    viewport: { width: 640, height: 480 },
+    viewport,
     timeout: 30000,
   });
   const page = context.pages()[0] || await context.newPage();

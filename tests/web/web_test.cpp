@@ -25,6 +25,7 @@
 #include "common/error.h"
 #include "gltf/accessor.h"
 #include "gltf/gltf.h"
+#include "gltf/sequence.h"
 #include "layers/layers.h"
 #include "synth/synth.h"
 #include "wasm/strata_wasm.h"
@@ -399,6 +400,70 @@ TEST(WebBrowser, ViewerDecodesPlaysAndRenders) {
   std::filesystem::remove(dir + "/viewer.json");
   if (!glbs.empty() && !write_viewer_cases(dir, dir + "/cloth.glb", dir + "/cloth.decoded.glb", &why)) ADD_FAILURE() << why;
   const RunResult r = run("node " + source("tests/web/browser_test.mjs") + " " + dir + " " + dir + "/screenshot.png");
+  std::printf("%s", r.output.c_str());
+  if (r.status == 77) GTEST_SKIP() << r.output;
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("all checks passed"), std::string::npos) << r.output;
+}
+
+// The streaming mode on a long sequence (issue 17): synth::torus(200, 100, F), 20,000 vertices,
+// encoded by `strata encode --keyframe 32` (a cold seek decodes at most 32 frames), plays in
+// Chromium from the viewer's automatic streaming mode: frames reached through the mixer (seeking
+// back and forth) equal `strata decode`'s, playback keeps up with the file's 30 frames per second,
+// and the page holds under 100 MB (browser_stream_test.mjs). F is 600 here (12 M vertex-frames,
+// about 30 s on the shared 2-core machine); STRATA_WEB_STREAM_FRAMES=3000 makes the 60 M
+// vertex-frame sequence of results/web.md (scripts/results.py sets it).
+TEST(WebBrowser, StreamsALongSequence) {
+  if (!has_program("node")) GTEST_SKIP() << "node is not installed";
+  if (!wasm_available()) GTEST_SKIP() << "emcc is not installed (apt-get install emscripten); web/dist not built";
+  const std::string cli = std::string(STRATA_BINARY_DIR) + "/bin/strata";
+  if (!std::filesystem::exists(cli)) GTEST_SKIP() << cli << " is not built";
+  const char* env = std::getenv("STRATA_WEB_STREAM_FRAMES");
+  const int frames = env ? std::atoi(env) : 600;
+  ASSERT_GE(frames, 10) << "STRATA_WEB_STREAM_FRAMES=" << env;
+  const std::string dir = std::string(STRATA_BINARY_DIR) + "/web-test/stream";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string input = dir + "/long-input.glb", glb = dir + "/long.glb", decoded = dir + "/long.decoded.glb";
+  const auto t0 = std::chrono::steady_clock::now();
+  uint32_t vertex_count = 0;
+  {
+    const MeshSequence sequence = synth::torus(200, 100, frames);
+    vertex_count = sequence.vertex_count;
+    gltf::write_document(gltf::make_sequence_document(sequence), input);
+  }
+  RunResult r = run(cli + " encode " + input + " -o " + glb + " --keyframe 32 --threads 2 --max-memory 16384");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto t1 = std::chrono::steady_clock::now();
+  r = run(cli + " decode " + glb + " -o " + decoded + " --max-memory 16384");
+  ASSERT_EQ(r.status, 0) << r.output;
+  // The reference: strata decode's POSITION and the targets of the frames the browser visits.
+  const std::vector<uint32_t> visit = {0, 1, uint32_t(frames) / 2, uint32_t(frames) - 1, uint32_t(frames) / 3, 33, 2};
+  {
+    const gltf::Document doc = gltf::read_document(decoded, 16384ull << 20);
+    const nlohmann::json& prim = doc.json.at("meshes").at(0).at("primitives").at(0);
+    std::vector<float> ref;
+    for (uint32_t k : visit) {
+      const int accessor = k == 0 ? prim.at("attributes").at("POSITION").get<int>() : prim.at("targets").at(k - 1).at("POSITION").get<int>();
+      const std::vector<float> a = gltf::read_accessor_floats(doc, accessor);
+      ASSERT_EQ(a.size(), size_t(vertex_count) * 3);
+      ref.insert(ref.end(), a.begin(), a.end());
+    }
+    write_file(dir + "/long.ref.f32", ref.data(), ref.size() * 4);
+  }
+  std::filesystem::remove(input);
+  std::filesystem::remove(decoded);
+  const auto t2 = std::chrono::steady_clock::now();
+  std::string list;
+  for (uint32_t k : visit) list += (list.empty() ? "" : ",") + std::to_string(k);
+  const std::string spec = "{\"name\":\"long.glb\",\"vertexCount\":" + std::to_string(vertex_count) + ",\"frameCount\":" +
+                           std::to_string(frames) + ",\"frames\":[" + list + "],\"reference\":\"long.ref.f32\",\"bytes\":" +
+                           std::to_string(std::filesystem::file_size(glb)) + "}\n";
+  write_file(dir + "/stream.json", spec.data(), spec.size());
+  std::printf("long sequence: %u vertices x %d frames, generated and encoded in %.1f s, reference decoded in %.1f s, %ju bytes\n",
+              vertex_count, frames, std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
+              uintmax_t(std::filesystem::file_size(glb)));
+  r = run("node " + source("tests/web/browser_stream_test.mjs") + " " + dir);
   std::printf("%s", r.output.c_str());
   if (r.status == 77) GTEST_SKIP() << r.output;
   EXPECT_EQ(r.status, 0) << r.output;

@@ -16,6 +16,7 @@
 #include <memory>
 #include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "codec/codec.h"
@@ -34,8 +35,27 @@ constexpr uint32_t kMaxVertices = 1u << 26;
 
 }  // namespace
 
+namespace {
+
+// A block from strata_wasm_alloc that strata_wasm_create_owning took over.
+struct OwnedBlock {
+  void* p = nullptr;
+  OwnedBlock() = default;
+  explicit OwnedBlock(void* block) : p(block) {}
+  OwnedBlock(const OwnedBlock&) = delete;
+  OwnedBlock& operator=(const OwnedBlock&) = delete;
+  OwnedBlock& operator=(OwnedBlock&& o) noexcept {
+    std::swap(p, o.p);
+    return *this;
+  }
+  ~OwnedBlock() { ::operator delete(p); }
+};
+
+}  // namespace
+
 struct strata_wasm_decoder {
-  std::vector<uint8_t> bytes;  // header + the chunks kept
+  std::vector<uint8_t> bytes;  // header + the chunks kept (strata_wasm_create's copy)
+  OwnedBlock owned;            // or the caller's block (strata_wasm_create_owning)
   strata::StreamHeader header;
   std::vector<uint64_t> chunk_sizes;  // as the header says, all layers
   strata::Layers layers;
@@ -63,10 +83,12 @@ auto guarded(F body, E on_error) -> decltype(body()) {
 }  // namespace
 
 
-// Creates a decoder for the stream `bytes` over the connectivity `indices` (index_count u32,
-// a multiple of 3, each < vertex_count). max_layer 0 means all layers. Returns 0 on failure.
-strata_wasm_decoder* strata_wasm_create(const uint32_t* indices, uint32_t index_count, uint32_t vertex_count, const uint8_t* bytes,
-                            uint32_t size, uint32_t max_layer) {
+namespace {
+
+// strata_wasm_create and _create_owning: `block` (empty, or the block holding `bytes`) becomes the
+// decoder's, else the bytes it needs are copied.
+strata_wasm_decoder* create(const uint32_t* indices, uint32_t index_count, uint32_t vertex_count, const uint8_t* bytes,
+                            uint32_t size, uint32_t max_layer, OwnedBlock block) {
   return guarded(
       [&]() -> strata_wasm_decoder* {
         using strata::require;
@@ -90,7 +112,13 @@ strata_wasm_decoder* strata_wasm_create(const uint32_t* indices, uint32_t index_
         for (uint32_t l = 0; l < d->max_layer; ++l) needed += d->chunk_sizes[l];
         require(needed <= size, "stream truncated: layers 1.." + std::to_string(d->max_layer) + " need " +
                                     std::to_string(needed) + " bytes, " + std::to_string(size) + " given");
-        d->bytes.assign(bytes, bytes + size_t(needed));
+        const uint8_t* kept = bytes;
+        if (block.p) {
+          d->owned = std::move(block);
+        } else {
+          d->bytes.assign(bytes, bytes + size_t(needed));
+          kept = d->bytes.data();
+        }
 
         strata::DecomposeOptions options;
         options.layer_count = int(layer_count);
@@ -99,7 +127,7 @@ strata_wasm_decoder* strata_wasm_create(const uint32_t* indices, uint32_t index_
         std::vector<strata::ChunkView> chunks;
         size_t pos = header_size;
         for (uint32_t l = 0; l < d->max_layer; ++l) {
-          chunks.push_back({d->bytes.data() + pos, size_t(d->chunk_sizes[l])});
+          chunks.push_back({kept + pos, size_t(d->chunk_sizes[l])});
           pos += size_t(d->chunk_sizes[l]);
         }
         d->decoder.reset(new strata::SequenceDecoder(d->header, chunks, d->layers, d->max_layer));
@@ -107,6 +135,22 @@ strata_wasm_decoder* strata_wasm_create(const uint32_t* indices, uint32_t index_
         return d.release();
       },
       [] { return static_cast<strata_wasm_decoder*>(nullptr); });
+}
+
+}  // namespace
+
+// Creates a decoder for the stream `bytes` over the connectivity `indices` (index_count u32,
+// a multiple of 3, each < vertex_count). max_layer 0 means all layers. Returns 0 on failure.
+strata_wasm_decoder* strata_wasm_create(const uint32_t* indices, uint32_t index_count, uint32_t vertex_count, const uint8_t* bytes,
+                                        uint32_t size, uint32_t max_layer) {
+  return create(indices, index_count, vertex_count, bytes, size, max_layer, OwnedBlock());
+}
+
+// The same without a copy: `bytes` is a block from strata_wasm_alloc, which the decoder frees
+// (with itself, or at once when creating fails).
+strata_wasm_decoder* strata_wasm_create_owning(const uint32_t* indices, uint32_t index_count, uint32_t vertex_count, uint8_t* bytes,
+                                               uint32_t size, uint32_t max_layer) {
+  return create(indices, index_count, vertex_count, bytes, size, max_layer, OwnedBlock(bytes));
 }
 
 void strata_wasm_free(strata_wasm_decoder* d) { delete d; }

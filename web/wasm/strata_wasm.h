@@ -18,6 +18,10 @@ typedef struct strata_wasm_decoder strata_wasm_decoder;
 // max_layer 0 = all layers. Copies what it needs. Returns 0 on failure.
 strata_wasm_decoder* strata_wasm_create(const uint32_t* indices, uint32_t index_count, uint32_t vertex_count,
                                         const uint8_t* bytes, uint32_t size, uint32_t max_layer);
+// The same without copying the stream: `bytes` is a block from strata_wasm_alloc that the decoder
+// takes over (freed with it, or at once when creating fails), so a large stream is in memory once.
+strata_wasm_decoder* strata_wasm_create_owning(const uint32_t* indices, uint32_t index_count, uint32_t vertex_count,
+                                               uint8_t* bytes, uint32_t size, uint32_t max_layer);
 void strata_wasm_free(strata_wasm_decoder* d);
 
 // Decodes the next frame (display order) into the frame buffer; returns its index, -1 when all
