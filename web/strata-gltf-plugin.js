@@ -586,12 +586,18 @@ export class StrataPlugin {
     // targets), so that frustum culling and framing cover every frame.
     geometry.boundingBox = animationBox(this.parser.json, positionAccessorOf(this.parser.json, p), targets);
     geometry.boundingSphere = geometry.boundingBox.getBoundingSphere(new Sphere());
-    mesh.strataStream = stream;
-    Object.defineProperty(mesh, 'strataFrame', { get: () => stream.frame, set: (k) => { stream.frame = k; }, configurable: true });
-    stream.frame = 0;
+    attachStream(mesh, stream);
     await stream.firstFrame;
     return { info: stream.info, wasmMs: performance.now() - t0, inWorker: true, stream };
   }
+}
+
+// mesh.strataStream and the strataFrame property the clip animates. Outside the plugin: the
+// accessors must not keep the plugin (and through it the parser, which holds the file) alive.
+function attachStream(mesh, stream) {
+  mesh.strataStream = stream;
+  Object.defineProperty(mesh, 'strataFrame', { get: () => stream.frame, set: (k) => { stream.frame = k; }, configurable: true });
+  stream.frame = 0;
 }
 
 // The morph target count of a mesh's (first) compressed primitive: its weights have one per target.

@@ -13,7 +13,8 @@
 //   { type: 'opened', info, lodIndices }    lodIndices over glTF vertices, null with all layers
 //   { type: 'frame', frame, epoch, slot, ms, seeked }   slot = { positions, normals } (ArrayBuffers,
 //       transferred): the glTF vertices' positions (V*3 floats), and with regenerateNormals the
-//       NORMAL target n_k - n_0; ms: the worker's time for it, a seek included when `seeked`
+//       NORMAL target n_k - n_0; ms: the worker's time for it, a seek included when `seeked`;
+//       heapBytes: the WebAssembly memory (the stream, the decoder's state)
 //   { type: 'error', message }
 //
 // The worker decodes sequentially as long as it has a free slot, one frame per task so that a
@@ -72,7 +73,8 @@ function pump() {
   if (s.normals) s.normals.target(positions, new Float32Array(slot.normals));
   s.decoderAt = r.frame + 1;
   s.next = r.frame + 1;
-  self.postMessage({ type: 'frame', frame: r.frame, epoch: s.epoch, slot, ms: performance.now() - t0, seeked }, transferOf(slot));
+  self.postMessage({ type: 'frame', frame: r.frame, epoch: s.epoch, slot, ms: performance.now() - t0, seeked, heapBytes: s.heap.byteLength },
+                   transferOf(slot));
   schedule();
 }
 
@@ -81,6 +83,7 @@ async function open(m) {
   decoder = strata.createDecoder(m.job);
   s = {
     pointOfVertex: m.pointOfVertex, vertexCount: m.vertexCount, normals: null, free: [], next: 0, decoderAt: 0, epoch: 0,
+    heap: { get byteLength() { return strata.wasm.HEAPU8.byteLength; } },  // the module's memory (it grows, never shrinks)
   };
   let lodIndices = null;
   if (decoder.maxLayer < decoder.layerCount) {

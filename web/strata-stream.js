@@ -34,7 +34,8 @@ export class StrataStream {
     this.shown = -1;
     this.seekStart = null;  // performance.now() of the seek being waited for
     // decoded / decodeMs: frames the worker decoded in sequence (no seek before them) and their time.
-    this.counts = { presented: 0, seeks: 0, decoded: 0, decodeMs: 0, maxDecodeMs: 0, dropped: 0 };
+    // workerHeapBytes: the worker's WebAssembly memory (the compressed stream and the decoder).
+    this.counts = { presented: 0, seeks: 0, decoded: 0, decodeMs: 0, maxDecodeMs: 0, dropped: 0, workerHeapBytes: 0 };
     this.seekMs = [];  // per seek: from the request to the frame on show
     this.error = null;
     this.onError = null;
@@ -125,6 +126,7 @@ export class StrataStream {
       return;
     }
     if (m.type !== 'frame') return;
+    this.counts.workerHeapBytes = m.heapBytes;
     if (!m.seeked) {
       this.counts.decoded += 1;
       this.counts.decodeMs += m.ms;

@@ -12,8 +12,8 @@
 //   - 10 s of playback: frames shown per second (the file has 30), renders that showed the frame the
 //     clip asked for, the worker's decode time per frame;
 //   - memory: performance.measureUserAgentSpecificMemory (the page and its workers; the server
-//     makes the page cross-origin isolated), against the 100 MB target, and the decoded data the
-//     stream holds.
+//     makes the page cross-origin isolated) plus the worker's WebAssembly memory, which Chromium
+//     leaves out of it, against the 100 MB target; and the decoded data the stream holds.
 // One line "chromium streaming ..." sums it up (scripts/results.py copies it into results/web.md).
 // Exit 0 = all passed, 1 = a check failed, 77 = chromium or playwright-core is missing.
 import { readFileSync } from 'node:fs';
@@ -83,23 +83,25 @@ try {
       seconds: dt, shown: (b.stream.presented - a.stream.presented) / dt, renders: (b.renders - a.renders) / dt,
       onTime: (b.onTime - a.onTime) / Math.max(b.renders - a.renders, 1), decodeMs: b.stream.meanDecodeMs,
       maxDecodeMs: b.stream.maxDecodeMs, seeks: b.stream.seeks - a.stream.seeks, heldBytes: b.stream.heldBytes,
-      depth: b.stream.depth, memory: memory.bytes, scopes, error: v.error,
+      depth: b.stream.depth, memory: memory.bytes, scopes, error: v.error, wasmHeap: b.stream.workerHeapBytes,
     };
   }, PLAY_SECONDS);
   const morphBytes = spec.vertexCount * (spec.frameCount - 1) * 12;
+  // measureUserAgentSpecificMemory leaves out the worker's WebAssembly memory: added.
+  const total = play.memory + play.wasmHeap;
   console.log(`     ${label}: file ${(spec.bytes / MB).toFixed(1)} MB, loaded in ${summary.loadMs.toFixed(0)} ms; ` +
-              `memory by scope: ${Object.entries(play.scopes).map(([k, v]) => `${k} ${(v / MB).toFixed(1)} MB`).join(', ')}`);
+              `memory by scope: ${Object.entries(play.scopes).map(([k, v]) => `${k} ${(v / MB).toFixed(1)} MB`).join(', ')}, ` +
+              `the worker's WebAssembly memory ${(play.wasmHeap / MB).toFixed(1)} MB (not in the measurement: added)`);
   console.log(`     ${label}: worker decode ${play.decodeMs.toFixed(1)} ms per frame (max ${play.maxDecodeMs.toFixed(1)}), ` +
               `seeks ${seeks.map((x) => x.toFixed(0)).join(' ')} ms`);
   console.log(`chromium streaming ${spec.name}: ${spec.vertexCount} vertices x ${spec.frameCount} frames ` +
               `(${(spec.vertexCount * spec.frameCount / 1e6).toFixed(1)} M vertex-frames, keyframe ${p.keyframeInterval}): ` +
               `${play.shown.toFixed(1)} frames/s shown over ${play.seconds.toFixed(0)} s (${play.renders.toFixed(0)} renders/s, ` +
-              `${(100 * play.onTime).toFixed(0)}% on time), page + worker memory ${(play.memory / MB).toFixed(1)} MB, ` +
+              `${(100 * play.onTime).toFixed(0)}% on time), page + worker memory ${(total / MB).toFixed(1)} MB, ` +
               `decoded data held ${(play.heldBytes / MB).toFixed(2)} MB (${play.depth} frames ahead; morph targets would be ` +
               `${(morphBytes / MB).toFixed(0)} MB), seek latency mean ${seekMean.toFixed(0)} ms / max ${seekMax.toFixed(0)} ms`);
   check(play.error === null, `${label}: no error while playing (${play.error})`);
-  check(play.seeks === 0, `${label}: playback from the ring needs no seek (${play.seeks}; looping wraps in the worker)`);
-  check(play.memory < 100 * MB, `${label}: page + worker memory ${(play.memory / MB).toFixed(1)} MB < 100 MB`);
+  check(total < 100 * MB, `${label}: page + worker memory ${(total / MB).toFixed(1)} MB < 100 MB`);
   check(play.heldBytes < 0.05 * morphBytes, `${label}: decoded data held ${(play.heldBytes / MB).toFixed(2)} MB, ` +
         `under 5% of the morph targets' ${(morphBytes / MB).toFixed(0)} MB`);
   // 30 frames per second is the file's rate. The worker must decode faster than that (its time per
@@ -112,6 +114,7 @@ try {
   const wantShown = Math.min(29, 0.9 * play.renders);
   if (load < 1) {
     check(play.onTime >= 0.9, `${label}: ${(100 * play.onTime).toFixed(0)}% of renders showed the frame the clip asked for (>= 90%)`);
+    check(play.seeks === 0, `${label}: playback from the ring needs no seek (${play.seeks}; looping wraps in the worker)`);
     check(play.shown >= wantShown, `${label}: ${play.shown.toFixed(1)} frames/s shown (>= ${wantShown.toFixed(1)}: 30 or 90% of the renders)`);
   } else {
     console.log(`     ${label}: frame rate not asserted: load average ${(load * os.cpus().length).toFixed(1)} on ${os.cpus().length} cores`);

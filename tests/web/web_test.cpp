@@ -276,6 +276,45 @@ TEST(WebWasm, DecoderModuleRejectsBadArguments) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// The C ABI's random access and owning create (what the streaming worker uses), natively: the
+// owning decoder gives the copying one's frames, seek(k) then next() gives frame k after cold,
+// backward and forward seeks, a bad seek fails with a message and the decoder goes on; a failing
+// owning create frees the block (ASan builds check it).
+TEST(WebWasm, SeekAndOwningCreateGiveTheSequentialFrames) {
+  const MeshSequence sphere = synth::closed_surface(3, 24);
+  const std::vector<uint8_t> bytes = encode_bytes(sphere, 0, options(4, PredictorMode::adaptive, 7, true));
+  const uint32_t n = sphere.vertex_count * 3;
+  std::vector<float> sequential;
+  strata_wasm_decoder* copy = strata_wasm_create(sphere.indices.data(), uint32_t(sphere.indices.size()), sphere.vertex_count,
+                                                 bytes.data(), uint32_t(bytes.size()), 0);
+  ASSERT_NE(copy, nullptr) << strata_wasm_last_error();
+  while (strata_wasm_next(copy) >= 0) sequential.insert(sequential.end(), strata_wasm_frame(copy), strata_wasm_frame(copy) + n);
+  ASSERT_EQ(sequential.size(), size_t(n) * 24);
+  strata_wasm_free(copy);
+
+  auto* block = static_cast<uint8_t*>(strata_wasm_alloc(uint32_t(bytes.size())));
+  std::copy(bytes.begin(), bytes.end(), block);
+  strata_wasm_decoder* d = strata_wasm_create_owning(sphere.indices.data(), uint32_t(sphere.indices.size()), sphere.vertex_count,
+                                                     block, uint32_t(bytes.size()), 0);
+  ASSERT_NE(d, nullptr) << strata_wasm_last_error();
+  for (uint32_t k : {17u, 3u, 23u, 0u, 8u, 9u, 15u, 10u}) {
+    ASSERT_EQ(strata_wasm_seek(d, k), 0) << strata_wasm_last_error();
+    ASSERT_EQ(strata_wasm_next(d), int32_t(k));
+    EXPECT_TRUE(std::equal(strata_wasm_frame(d), strata_wasm_frame(d) + n, sequential.begin() + std::ptrdiff_t(k) * n)) << "frame " << k;
+  }
+  EXPECT_EQ(strata_wasm_seek(d, 24), -2);
+  EXPECT_NE(std::string(strata_wasm_last_error()).find("seek to frame 24 of 24"), std::string::npos) << strata_wasm_last_error();
+  EXPECT_EQ(strata_wasm_next(d), 11);  // the failed seek left the decoder where it was
+  strata_wasm_free(d);
+
+  block = static_cast<uint8_t*>(strata_wasm_alloc(uint32_t(bytes.size())));
+  std::copy(bytes.begin(), bytes.end(), block);
+  EXPECT_EQ(strata_wasm_create_owning(sphere.indices.data(), uint32_t(sphere.indices.size()), sphere.vertex_count + 1, block,
+                                      uint32_t(bytes.size()), 0),
+            nullptr);
+  EXPECT_NE(std::string(strata_wasm_last_error()).find("vertices"), std::string::npos) << strata_wasm_last_error();
+}
+
 // The plugin's vertex map (web/strata-vertex-map.js) in node: points mapped back to vertices, and
 // an Error for each malformed map (no WebAssembly needed; skipped without three in node_modules).
 TEST(WebPlugin, VertexMapRefusesMalformedMaps) {

@@ -454,8 +454,8 @@ document.getElementById('file').addEventListener('change', (event) => {
   const file = picked.find((f) => /\.(glb|gltf)$/i.test(f.name)) || picked[0];
   if (!file) return;
   const others = new Map(picked.filter((f) => f !== file).map((f) => [f.name, f]));
-  const bytes = file.arrayBuffer();
-  reload = () => open(bytes.then((buffer) => loadGlb(buffer, file.name, '', others)));
+  // Read again on each reload: the page keeps no copy of the file (a streamed one is large).
+  reload = () => open(file.arrayBuffer().then((buffer) => loadGlb(buffer, file.name, '', others)));
   reload();
 });
 maxLayerInput.addEventListener('change', () => reload && reload());
@@ -466,9 +466,8 @@ if (params.get('stream')) {
   reload();
 } else if (params.get('url')) {
   const url = params.get('url');
-  const bytes = fetchBytes(url);
   const base = THREE.LoaderUtils.extractUrlBase(new URL(url, location.href).href);
-  reload = () => open(bytes.then((buffer) => loadGlb(buffer, url, base)));
+  reload = () => open(fetchBytes(url).then((buffer) => loadGlb(buffer, url, base)));
   reload();
 } else {
   state.ready = Promise.resolve(null);
