@@ -449,16 +449,18 @@ TEST(WebBrowser, ViewerDecodesPlaysAndRenders) {
 // encoded by `strata encode --keyframe 32` (a cold seek decodes at most 32 frames), plays in
 // Chromium from the viewer's automatic streaming mode: frames reached through the mixer (seeking
 // back and forth) equal `strata decode`'s, playback keeps up with the file's 30 frames per second,
-// and the page holds under 100 MB (browser_stream_test.mjs). F is 600 here (12 M vertex-frames,
-// about 30 s on the shared 2-core machine); STRATA_WEB_STREAM_FRAMES=3000 makes the 60 M
-// vertex-frame sequence of results/web.md (scripts/results.py sets it).
+// and the page holds under 100 MB (browser_stream_test.mjs). F is 300 here (6 M vertex-frames,
+// above the 4 M from which the viewer streams; generated, encoded and decoded in about 15 s on
+// the shared 2-core machine, and its 10 s loop wraps during the 10 s of playback);
+// STRATA_WEB_STREAM_FRAMES=3000 makes the 60 M vertex-frame sequence of results/web.md
+// (scripts/results.py sets it; about 4 minutes to generate and encode).
 TEST(WebBrowser, StreamsALongSequence) {
   if (!has_program("node")) GTEST_SKIP() << "node is not installed";
   if (!wasm_available()) GTEST_SKIP() << "emcc is not installed (apt-get install emscripten); web/dist not built";
   const std::string cli = std::string(STRATA_BINARY_DIR) + "/bin/strata";
   if (!std::filesystem::exists(cli)) GTEST_SKIP() << cli << " is not built";
   const char* env = std::getenv("STRATA_WEB_STREAM_FRAMES");
-  const int frames = env ? std::atoi(env) : 600;
+  const int frames = env ? std::atoi(env) : 300;
   ASSERT_GE(frames, 10) << "STRATA_WEB_STREAM_FRAMES=" << env;
   const std::string dir = std::string(STRATA_BINARY_DIR) + "/web-test/stream";
   std::filesystem::remove_all(dir);
