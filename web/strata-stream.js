@@ -8,7 +8,8 @@
 // so AnimationMixer plays, pauses, loops and seeks it as usual. Setting strataFrame (the mixer does,
 // or the application) shows that frame as soon as it is decoded: at once when it is in the ring of
 // frames decoded ahead, else the mesh keeps the frame it shows until the worker delivers it (it
-// seeks when the frame is not among the next `depth` frames the worker decodes).
+// seeks when the frame is neither among the next `depth` frames the worker decodes nor a short way
+// ahead of them: then the worker decodes on and the frames on the way are shown as they come).
 //
 // Memory: `depth` frame slots (V x 3 floats, twice with normals) plus the attributes, whatever
 // the frame count; the worker holds the compressed stream and the decoder's O(V) state.
@@ -35,7 +36,8 @@ export class StrataStream {
     this.seekStart = null;  // performance.now() of the seek being waited for
     // decoded / decodeMs: frames the worker decoded in sequence (no seek before them) and their time.
     // workerHeapBytes: the worker's WebAssembly memory (the compressed stream and the decoder).
-    this.counts = { presented: 0, seeks: 0, decoded: 0, decodeMs: 0, maxDecodeMs: 0, dropped: 0, workerHeapBytes: 0 };
+    // late: frames shown on the way to the one asked for, while the worker caught up.
+    this.counts = { presented: 0, late: 0, seeks: 0, decoded: 0, decodeMs: 0, maxDecodeMs: 0, dropped: 0, workerHeapBytes: 0 };
     this.seekMs = [];  // per seek: from the request to the frame on show
     this.error = null;
     this.onError = null;
@@ -53,8 +55,8 @@ export class StrataStream {
     if (k === this.wanted && this.shown >= 0) return;
     this.wanted = k;
     this.dropBehind(k);
-    if (this.ring.has(k)) this.present();
-    else if (!this.coming(k)) this.seek(k);
+    if (this.ring.has(k)) this.show(k, this.ring.get(k));
+    else if (!this.coming(k) && !this.catchingUp(k)) this.seek(k);
   }
 
   // The frame on show (-1 before the first).
@@ -91,6 +93,16 @@ export class StrataStream {
   // Whether the worker will send k among its next `depth` frames (it wraps after the last).
   coming(k) {
     return (k - this.expected + this.frameCount) % this.frameCount < this.depth;
+  }
+
+  // Whether decoding on from where the worker is reaches k about as soon as a seek would: k is
+  // ahead by at most a key-frame interval (a cold seek decodes up to one), or ahead at all
+  // without key frames (a seek forward there decodes every frame before k anyway). The frames on
+  // the way are shown as they come (late, instead of a frozen mesh while the worker catches up).
+  catchingUp(k) {
+    const ahead = (k - this.expected + this.frameCount) % this.frameCount;
+    const interval = this.info.keyframeInterval;
+    return ahead <= (interval > 0 ? Math.max(interval, this.depth) : this.frameCount >> 1);
   }
 
   // Gives back the slots of frames the playhead has passed (not among the next depth from k).
@@ -138,15 +150,18 @@ export class StrataStream {
       return;
     }
     this.expected = (m.frame + 1) % this.frameCount;
-    this.ring.set(m.frame, m.slot);
-    if (m.frame === this.wanted) this.present();
-    else this.dropBehind(this.wanted);
+    const behind = (this.wanted - m.frame + this.frameCount) % this.frameCount;
+    if (behind === 0 || (behind < this.frameCount >> 1 && this.catchingUp(this.wanted))) {
+      this.show(m.frame, m.slot);  // the frame asked for, or one on the way to it
+    } else {
+      this.ring.set(m.frame, m.slot);
+      this.dropBehind(this.wanted);
+    }
   }
 
-  // Writes the wanted frame (in the ring) into the attributes and gives its slot back.
-  present() {
-    const k = this.wanted;
-    const slot = this.ring.get(k);
+  // Writes frame k (its slot from the ring or the worker) into the attributes and gives the slot
+  // back. A frame other than the wanted one is a late frame on the way to it.
+  show(k, slot) {
     this.ring.delete(k);
     this.position.array.set(new Float32Array(slot.positions));
     this.position.needsUpdate = true;
@@ -171,6 +186,10 @@ export class StrataStream {
     this.giveBack([slot]);
     this.shown = k;
     this.counts.presented += 1;
+    if (k !== this.wanted) {
+      this.counts.late += 1;
+      return;
+    }
     if (this.seekStart !== null) {
       this.seekMs.push(performance.now() - this.seekStart);
       this.seekStart = null;

@@ -80,7 +80,8 @@ try {
       scopes[scope] = (scopes[scope] || 0) + entry.bytes;
     }
     return {
-      seconds: dt, shown: (b.stream.presented - a.stream.presented) / dt, renders: (b.renders - a.renders) / dt,
+      seconds: dt, shown: (b.framesOnScreen - a.framesOnScreen) / dt, renders: (b.renders - a.renders) / dt,
+      late: (b.stream.late - a.stream.late) / dt,
       onTime: (b.onTime - a.onTime) / Math.max(b.renders - a.renders, 1), decodeMs: b.stream.meanDecodeMs,
       maxDecodeMs: b.stream.maxDecodeMs, seeks: b.stream.seeks - a.stream.seeks, dropped: b.stream.dropped - a.stream.dropped,
       heldBytes: b.stream.heldBytes,
@@ -94,7 +95,7 @@ try {
               `memory by scope: ${Object.entries(play.scopes).map(([k, v]) => `${k} ${(v / MB).toFixed(1)} MB`).join(', ')}, ` +
               `the worker's WebAssembly memory ${(play.wasmHeap / MB).toFixed(1)} MB (not in the measurement: added)`);
   console.log(`     ${label}: worker decode ${play.decodeMs.toFixed(1)} ms per frame (max ${play.maxDecodeMs.toFixed(1)}), ` +
-              `seeks ${seeks.map((x) => x.toFixed(0)).join(' ')} ms; while playing: ${play.seeks} seeks, ${play.dropped} frames dropped`);
+              `seeks ${seeks.map((x) => x.toFixed(0)).join(' ')} ms; while playing: ${play.seeks} seeks, ${play.dropped} frames dropped, ${play.late.toFixed(1)} late frames/s shown on the way`);
   console.log(`chromium streaming ${spec.name}: ${spec.vertexCount} vertices x ${spec.frameCount} frames ` +
               `(${(spec.vertexCount * spec.frameCount / 1e6).toFixed(1)} M vertex-frames, keyframe ${p.keyframeInterval}): ` +
               `${play.shown.toFixed(1)} frames/s shown over ${play.seconds.toFixed(0)} s (${play.renders.toFixed(0)} renders/s, ` +

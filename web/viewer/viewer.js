@@ -23,7 +23,8 @@
 //   Streaming: mode ('morph' or 'streaming'), stream (the first streamed primitive's StrataStream),
 //   seekFrame(k) (pauses, moves the clip to frame k's time through the mixer, resolves when the
 //   mesh shows it: { frame, positions, normals }), play(on), playback() ({ renders, onTime: renders
-//   that showed the frame the clip asked for, stream: its stats }).
+//   that showed the frame the clip asked for, framesOnScreen: renders that showed another frame
+//   than the render before, stream: its stats }).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
@@ -60,7 +61,7 @@ const state = {
   mode: null, stream: null, streamMesh: null,
   seekFrame: (k) => seekFrame(k),
   play: (on) => { playBox.checked = on; },
-  playback: () => ({ renders, onTime, stream: state.stream ? state.stream.stats() : null }),
+  playback: () => ({ renders, onTime, framesOnScreen, stream: state.stream ? state.stream.stats() : null }),
   frame: () => currentFrame(),
   framePositions: (k) => framePositions(k),
   geometryArray: (k) => geometryArray(k),
@@ -479,9 +480,12 @@ window.addEventListener('resize', () => {
   renderer.setSize(window.innerWidth, window.innerHeight);
 });
 
-// Renders, and those whose streamed mesh showed the frame the clip asked for (playback()).
+// Renders, those whose streamed mesh showed the frame the clip asked for, and those that showed a
+// new frame (playback()).
 let renders = 0;
 let onTime = 0;
+let framesOnScreen = 0;
+let lastShown = -1;
 renderer.setAnimationLoop((time) => {
   timer.update(time);
   const dt = timer.getDelta();
@@ -491,6 +495,8 @@ renderer.setAnimationLoop((time) => {
   if (state.stream) {
     const st = state.stream.stats();
     if (st.shown === st.frame) ++onTime;
+    if (st.shown !== lastShown) ++framesOnScreen;
+    lastShown = st.shown;
     if (streamCell && renders % 15 === 0) {
       streamCell.textContent = `frame ${st.shown} (asked ${st.frame}), ${st.ring} ready ahead, ${st.seeks} seeks, ` +
         `decode ${st.meanDecodeMs.toFixed(1)} ms/frame, ${(st.heldBytes / 1048576).toFixed(1)} MB held`;
