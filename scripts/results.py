@@ -153,7 +153,9 @@ def web_results(build_dir, out_dir):
               "`performance.measureUserAgentSpecificMemory()` (page and worker; the page is cross-origin isolated);",
               "\"decoded data held\" is the stream's frame slots and attributes. Seek latency: from the request to the",
               "frame on show, 12 cold seeks across the sequence. On a shared machine the frame rate is bounded by",
-              "software rendering (renders/s) before decoding; the worker's decode time per frame is the decoder's share.", "",
+              "software rendering (renders/s) before decoding; the worker's decode time per frame is the decoder's share,",
+              "and the \"without drawing\" line is the same playback with the render loop stopped and the mixer ticked",
+              "at 60 Hz (the stream's own pace). The test asserts 30 frames/s only below a load average of one per core.", "",
               "```"] + stream_lines + ["```"]
     with open(os.path.join(out_dir, "web.md"), "w") as f:
         f.write("\n".join(lines) + "\n")

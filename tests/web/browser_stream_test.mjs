@@ -10,7 +10,8 @@
 //     equal strata decode's bit for bit;
 //   - seeks to frames across the sequence: latency from the request to the frame on show;
 //   - 10 s of playback: frames shown per second (the file has 30), renders that showed the frame the
-//     clip asked for, the worker's decode time per frame;
+//     clip asked for, the worker's decode time per frame; then 10 s more without drawing (the mixer
+//     ticked at 60 Hz by a timer): the stream's own pace, apart from the software rasterizer's;
 //   - memory: performance.measureUserAgentSpecificMemory (the page and its workers; the server
 //     makes the page cross-origin isolated) plus the worker's WebAssembly memory, which Chromium
 //     leaves out of it, against the 100 MB target; and the decoded data the stream holds.
@@ -88,6 +89,40 @@ try {
       depth: b.stream.depth, memory: memory.bytes, scopes, error: v.error, wasmHeap: b.stream.workerHeapBytes,
     };
   }, PLAY_SECONDS);
+  // The same playback without drawing (the viewer's render loop stopped, the mixer advanced at
+  // 60 Hz by a timer): the stream's own pace, apart from the software rasterizer's.
+  const bare = await page.evaluate(async (seconds) => {
+    const v = window.strataViewer;
+    const s = v.stream;
+    v.play(false);
+    v.renderer.setAnimationLoop(null);
+    const before = s.stats();
+    let ticks = 0, onTime = 0, distinct = 0, last = s.shownFrame;
+    const t0 = performance.now();
+    let t = t0;
+    await new Promise((resolve) => {
+      const id = setInterval(() => {
+        const now = performance.now();
+        v.mixer.update((now - t) / 1000);
+        t = now;
+        ++ticks;
+        if (s.shownFrame === s.frame) ++onTime;
+        if (s.shownFrame !== last) ++distinct;
+        last = s.shownFrame;
+        if (now - t0 >= seconds * 1000) {
+          clearInterval(id);
+          resolve();
+        }
+      }, 1000 / 60);
+    });
+    const after = s.stats();
+    const dt = (performance.now() - t0) / 1000;
+    return { shown: distinct / dt, ticks: ticks / dt, onTime: onTime / Math.max(ticks, 1), seeks: after.seeks - before.seeks,
+             decodeMs: (after.decodeMs - before.decodeMs) / Math.max(after.decoded - before.decoded, 1) };
+  }, PLAY_SECONDS);
+  console.log(`chromium streaming ${spec.name} without drawing: ${bare.shown.toFixed(1)} frames/s shown (mixer at ` +
+              `${bare.ticks.toFixed(0)} Hz, ${(100 * bare.onTime).toFixed(0)}% of ticks on time, ${bare.seeks} seeks), ` +
+              `worker ${bare.decodeMs.toFixed(1)} ms per frame`);
   const morphBytes = spec.vertexCount * (spec.frameCount - 1) * 12;
   // measureUserAgentSpecificMemory leaves out the worker's WebAssembly memory: added.
   const total = play.memory + play.wasmHeap;
@@ -116,6 +151,8 @@ try {
   const wantShown = Math.min(29, 0.9 * play.renders);
   if (load < 1) {
     check(play.onTime >= 0.9, `${label}: ${(100 * play.onTime).toFixed(0)}% of renders showed the frame the clip asked for (>= 90%)`);
+    check(bare.onTime >= 0.9 && bare.shown >= 29, `${label}: without drawing, ${bare.shown.toFixed(1)} frames/s shown, ` +
+          `${(100 * bare.onTime).toFixed(0)}% of ticks on time (>= 29 and 90%)`);
     check(play.seeks === 0, `${label}: playback from the ring needs no seek (${play.seeks}; looping wraps in the worker)`);
     check(play.shown >= wantShown, `${label}: ${play.shown.toFixed(1)} frames/s shown (>= ${wantShown.toFixed(1)}: 30 or 90% of the renders)`);
   } else {
