@@ -7,6 +7,7 @@
 //   const strata = await loadStrataDecoder();
 //   const decoder = strata.createDecoder({ indices, vertexCount, stream, maxLayer: 0 });
 //   for (let f; (f = decoder.next()) !== null;) use(f.frame, f.positions);  // positions: V*3 floats
+//   decoder.seek(k);  // the next next() gives frame k (random access; streaming playback)
 //   decoder.free();
 //
 // `stream` is the stream header followed by its layer chunks (spec/bitstream.md section 3); only
@@ -55,16 +56,15 @@ class StrataModule {
     if (!(stream instanceof Uint8Array)) throw new StrataError('stream must be a Uint8Array');
     if (!Number.isInteger(vertexCount) || vertexCount <= 0) throw new StrataError(`bad vertex count ${vertexCount}`);
     const indexPtr = this.copyIn(indices);
-    let streamPtr = 0;
     try {
-      streamPtr = this.copyIn(stream);
-      const handle = this.wasm._strata_wasm_create(indexPtr, indices.length, vertexCount, streamPtr, stream.length,
-                                                   maxLayer >>> 0);
+      // The decoder takes the stream's block over (no second copy of a large stream in the heap).
+      const streamPtr = this.copyIn(stream);
+      const handle = this.wasm._strata_wasm_create_owning(indexPtr, indices.length, vertexCount, streamPtr, stream.length,
+                                                          maxLayer >>> 0);
       if (!handle) throw new StrataError(this.lastError());
       return new StrataDecoder(this, handle);
     } finally {
       this.wasm._strata_wasm_dealloc(indexPtr);
-      if (streamPtr) this.wasm._strata_wasm_dealloc(streamPtr);
     }
   }
 }
@@ -104,6 +104,18 @@ export class StrataDecoder {
     if (frame < 0) throw new StrataError(this.module.lastError());
     // A fresh view every time: the heap's ArrayBuffer changes when memory grows.
     return { frame, positions: new Float32Array(w.HEAPU8.buffer, this.framePtr, this.vertexCount * 3) };
+  }
+
+  // Makes the next next() return frame `frame`, the same bytes a sequential decode gives it. A cold
+  // seek decodes the frames of frame's segment coded before it (the whole sequence up to it when the
+  // stream has no key frames: keyframeInterval 0); forward within the segment it continues.
+  // Throws StrataError for a frame out of range.
+  seek(frame) {
+    this.checkOpen();
+    if (!Number.isInteger(frame) || frame < 0 || frame >= this.frameCount) {
+      throw new StrataError(`seek to frame ${frame} of ${this.frameCount} frames`);
+    }
+    if (this.module.wasm._strata_wasm_seek(this.handle, frame) !== 0) throw new StrataError(this.module.lastError());
   }
 
   // All remaining frames, frame-major (F*V*3 floats), in a new array.
