@@ -24,8 +24,11 @@ void validate(const MeshSequence& s, const std::string& what) {
       throw Error(prefix + "non-finite position (NaN or Inf) in frame " +
                   std::to_string(i / (size_t(s.vertex_count) * 3)) + ", vertex " +
                   std::to_string((i / 3) % s.vertex_count));
-  for (size_t f = 1; f < frames; ++f)
-    require(s.times[f] >= s.times[f - 1], prefix + "frame times decrease at frame " + std::to_string(f));
+  for (size_t f = 0; f < frames; ++f) {
+    // (A frame rate so low that a frame's time passes the largest float would write null to glTF.)
+    require(std::isfinite(s.times[f]), prefix + "the time of frame " + std::to_string(f) + " is not finite");
+    require(f == 0 || s.times[f] >= s.times[f - 1], prefix + "frame times decrease at frame " + std::to_string(f));
+  }
 }
 
 }  // namespace strata

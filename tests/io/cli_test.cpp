@@ -176,6 +176,12 @@ TEST_F(Cli, BadInputGivesOneErrorLineAndNonZeroExit) {
   EXPECT_EQ(mismatch.code, 1);
   EXPECT_NE(mismatch.err.find("frame counts differ (3 vs 4)"), std::string::npos) << mismatch.err;
 
+  // A frame rate so low that frame 1's time passes the largest float: refused, nothing written.
+  const Result slow = strata("import " + path("c") + " -o " + path("slow.glb") + " --fps 1e-40");
+  EXPECT_EQ(slow.code, 1);
+  EXPECT_NE(slow.err.find("the time of frame 1 is not finite"), std::string::npos) << slow.err;
+  EXPECT_FALSE(fs::exists(path("slow.glb")));
+
   EXPECT_NE(strata("import -o " + path("y.glb")).code, 0);  // no inputs
   EXPECT_NE(strata("export " + path("c") + " -o " + path("e") + " --format ply").code, 0);
 }
