@@ -9,10 +9,10 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <tuple>
-#include <utility>
 #include <map>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "gltf/accessor.h"
@@ -289,7 +289,7 @@ void shorten_float_bounds(json& root) {
   const json* accessors = member(root, "accessors");
   if (!accessors || !accessors->is_array()) return;
   for (json& a : root["accessors"]) {
-    if (!a.is_object() || a.value("componentType", 0) != 5126) continue;
+    if (!a.is_object() || a.value("componentType", 0) != 5126) continue;  // (read_document checked every accessor)
     for (const char* bound : {"min", "max"}) {
       if (!a.contains(bound) || !a[bound].is_array()) continue;
       for (json& v : a[bound]) {
